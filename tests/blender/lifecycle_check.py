@@ -1,0 +1,79 @@
+"""Run in a fresh interpreter by test_lifecycle.py: install, enable/disable twice, reload, exit.
+
+Exits 0 only if every check holds and the interpreter shuts down cleanly; bpy 4.2 segfaults and 4.5
+hangs at exit when a Python-defined class is left registered, so a clean exit is itself a check.
+Usage: python lifecycle_check.py KEYRIG_ZIP
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+
+import bpy
+import addon_utils  # only importable once bpy is (it lives in Blender's scripts/modules)
+
+MODULE = "bl_ext.user_default.keyrig"
+
+
+def handler_counts() -> dict[str, int]:
+    return {
+        name: len(handlers)
+        for name in dir(bpy.app.handlers)
+        if isinstance(handlers := getattr(bpy.app.handlers, name), list)
+    }
+
+
+def keyrig_classes() -> set[str]:
+    return {name for name in dir(bpy.types) if name.startswith("KEYRIG_")}
+
+
+def check(condition: bool, message: str) -> None:
+    if not condition:
+        raise SystemExit(f"lifecycle check failed: {message}")
+
+
+def main(zip_path: str) -> None:
+    handlers_before = handler_counts()
+    path_before = list(sys.path)
+
+    result = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=False)
+    check(result == {"FINISHED"}, f"install returned {result}")
+    check(not keyrig_classes(), "classes registered before the extension was enabled")
+
+    for cycle in (1, 2):
+        addon_utils.enable(MODULE, default_set=True, handle_error=None)
+        package = sys.modules[MODULE]
+        expected = {cls.__name__ for cls in package.sidebar.CLASSES}
+        check(keyrig_classes() == expected, f"cycle {cycle}: registered {keyrig_classes()}, expected {expected}")
+        addon_utils.disable(MODULE, default_set=True, handle_error=None)
+        check(not keyrig_classes(), f"cycle {cycle}: left registered after disable: {keyrig_classes()}")
+        check(handler_counts() == handlers_before, f"cycle {cycle}: handlers leaked")
+
+    # A reload re-runs the package's code, sub-modules included, and it must still register cleanly.
+    panel_before = package.sidebar.KEYRIG_PT_graph_editor
+    package = importlib.reload(package)
+    check(package.sidebar.KEYRIG_PT_graph_editor is not panel_before, "reload did not reload sub-modules")
+    addon_utils.enable(MODULE, default_set=True, handle_error=None)
+    check(bool(keyrig_classes()), "nothing registered after reload")
+    addon_utils.disable(MODULE, default_set=True, handle_error=None)
+    check(not keyrig_classes(), "left registered after reload and disable")
+    check(handler_counts() == handlers_before, "handlers leaked after reload")
+
+    # Every module loaded from the extension's folder lives under bl_ext (relative imports only).
+    folder = Path(package.__file__).parent.resolve()
+    strays = [
+        name
+        for name, module in list(sys.modules.items())
+        if (file := getattr(module, "__file__", None))
+        and Path(file).resolve().is_relative_to(folder)
+        and not name.startswith(MODULE)
+    ]
+    check(not strays, f"modules outside {MODULE}: {strays}")
+    check(sys.path == path_before, "sys.path changed")
+    print("lifecycle: ok")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

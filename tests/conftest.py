@@ -1,0 +1,63 @@
+"""Shared set-up: a private Blender user folder, import paths, and the installed extension.
+
+Pure-core tests import ``core.*`` straight from ``addon/`` (it never imports bpy).  Blender tests
+install the built zip the way a user does and drive the installed ``bl_ext.user_default.keyrig``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+MODULE = "bl_ext.user_default.keyrig"
+
+# bpy writes into ~/.config/blender/<version>/ unless this points elsewhere, and it is read when
+# bpy is first imported, so it is set before anything can import bpy.
+USER_RESOURCES = Path(tempfile.mkdtemp(prefix="keyrig-user-"))
+os.environ["BLENDER_USER_RESOURCES"] = str(USER_RESOURCES)
+sys.path[:0] = [str(ROOT / "addon"), str(ROOT / "tools")]
+
+
+def pytest_report_header() -> str:
+    import bpy
+
+    return f"blender: {bpy.app.version_string} (bpy module), user resources: {USER_RESOURCES}"
+
+
+def pytest_unconfigure() -> None:
+    shutil.rmtree(USER_RESOURCES, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def extension_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The extension zip, built and validated by Blender's own tool from this checkout."""
+    import build_extension
+
+    return build_extension.build(tmp_path_factory.mktemp("dist"))
+
+
+def user_repository():
+    """The "user_default" extension repository of the running Blender."""
+    import bpy
+
+    return next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
+
+
+@pytest.fixture(scope="session")
+def keyrig(extension_zip: Path):
+    """The KeyRig package, installed from the zip and enabled as a user would, for the session."""
+    import bpy
+
+    result = bpy.ops.extensions.package_install_files(
+        filepath=str(extension_zip), repo="user_default", enable_on_install=True
+    )
+    assert result == {"FINISHED"}
+    yield sys.modules[MODULE]
+    # bpy 4.2 segfaults and 4.5 hangs at exit while Python-defined classes are still registered.
+    bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
