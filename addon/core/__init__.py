@@ -1,0 +1,1 @@
+"""Pure-Python maths for KeyRig; never imports bpy."""
