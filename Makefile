@@ -31,7 +31,7 @@ VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' blender_manifest.toml)
 ZIP := dist/keyrig-$(VERSION).zip
 PYTEST_ARGS ?=
 
-.PHONY: demo test test-all build bench venv clean
+.PHONY: demo pictures test test-all build bench venv clean
 .DEFAULT_GOAL := test
 
 # A venv per Blender version; the stamp is remade when its requirements change.
@@ -50,7 +50,11 @@ $(ZIP): $(VENV_ROOT)/bpy-$(BLENDER)/.installed blender_manifest.toml $(shell git
 build: $(ZIP)
 
 demo: build
-	$(PY) demo/run.py --zip $(ZIP) --out out
+	$(PY) demo/run.py --out out
+
+# The README's pictures, regenerated from the same code as the demo so they never go stale.
+pictures: venv
+	$(PY) demo/run.py --out docs/images
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)
