@@ -1,0 +1,203 @@
+"""Portable animation-data access: the one module that knows how Blender versions differ.
+
+Blender 4.2 keeps an action's F-curves in ``Action.fcurves``; 4.4+ nests them in slots, layers,
+strips and channelbags; 5.0 removed ``Action.fcurves``.  Which model applies is detected once, by
+RNA feature detection rather than version numbers.  Keys move in and out in bulk through
+``foreach_get``/``foreach_set`` as ``core.interpolation.Keys`` arrays, never key by key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+
+from .core.interpolation import HANDLE_AUTO_CLAMPED, INTERPOLATION_BEZIER, Keys
+
+LAYERED_ACTIONS = "layers" in bpy.types.Action.bl_rna.properties
+
+_DISCRETE_TYPES = {"BOOLEAN", "INT", "ENUM"}
+
+
+def action_fcurves(action: bpy.types.Action, slot: bpy.types.bpy_struct | None) -> list[bpy.types.FCurve]:
+    """The F-curves ``slot`` animates in ``action`` (every F-curve of a 4.2 action).
+
+    Reading never creates data: no ``ensure=True``, so a slot without a channelbag gives ``[]``.
+    """
+    if not LAYERED_ACTIONS:
+        return list(action.fcurves)
+    if slot is None:
+        return []
+    fcurves: list[bpy.types.FCurve] = []
+    for layer in action.layers:
+        for strip in layer.strips:
+            channelbag = strip.channelbag(slot)
+            if channelbag is not None:
+                fcurves.extend(channelbag.fcurves)
+    return fcurves
+
+
+def assigned_action(animated: bpy.types.ID) -> tuple[bpy.types.Action | None, list[bpy.types.FCurve], str]:
+    """``(action, fcurves, why_empty)`` for what ``animated`` plays: its action (the tweaked one in
+    NLA tweak mode) and the assigned slot's F-curves; ``why_empty`` says why there are none."""
+    animation = animated.animation_data
+    if animation is None or animation.action is None:
+        return None, [], f'"{animated.name}" has no action'
+    action = animation.action
+    slot = animation.action_slot if LAYERED_ACTIONS else None
+    if LAYERED_ACTIONS and slot is None:
+        return action, [], f'"{animated.name}" has action "{action.name}" but no slot assigned'
+    fcurves = action_fcurves(action, slot)
+    return action, fcurves, "" if fcurves else f'action "{action.name}" has no F-curves for "{animated.name}"'
+
+
+def _property_type(animated: bpy.types.ID, data_path: str) -> str | None:
+    """The RNA type ('FLOAT', 'INT', ...) of the property at ``data_path``, or None if unresolvable."""
+    try:
+        value = animated.path_resolve(data_path)
+    except ValueError:
+        return None
+    if data_path.endswith('"]'):
+        # Custom properties have no RNA definition: their Python value tells the type.
+        return "BOOLEAN" if isinstance(value, bool) else "INT" if isinstance(value, int) else "FLOAT"
+    parent_path, _, identifier = data_path.rpartition(".")
+    owner = animated.path_resolve(parent_path) if parent_path else animated
+    definition = owner.bl_rna.properties.get(identifier)
+    return definition.type if definition is not None else None
+
+
+def is_discrete(fcurve: bpy.types.FCurve, users: list[bpy.types.ID]) -> bool:
+    """True if the animated property is a bool, int or enum (keys there must not be tweened)."""
+    for animated in users:
+        kind = _property_type(animated, fcurve.data_path)
+        if kind is not None:
+            return kind in _DISCRETE_TYPES
+    return False
+
+
+def action_users(actions: set[bpy.types.Action]) -> dict[bpy.types.Action, list[bpy.types.ID]]:
+    """The IDs that use each action (to resolve what its F-curves animate)."""
+    return {action: list(users) for action, users in bpy.data.user_map(subset=actions).items()}
+
+
+@dataclass
+class CurveSet:
+    """F-curves gathered for an operator, with the ones it must not touch counted by reason."""
+
+    fcurves: list[bpy.types.FCurve] = field(default_factory=list)
+    skipped: dict[str, int] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def skip(self, reason: str) -> None:
+        self.skipped[reason] = self.skipped.get(reason, 0) + 1
+
+    def skipped_text(self) -> str:
+        """E.g. "skipped 2 locked F-curves, 1 F-curve with modifiers" ("" if none was skipped)."""
+        parts = []
+        for reason, count in sorted(self.skipped.items()):
+            noun = "F-curve" if count == 1 else "F-curves"
+            parts.append(f"{count} {noun} {reason}" if reason.startswith("with ") else f"{count} {reason} {noun}")
+        return f"skipped {', '.join(parts)}" if parts else ""
+
+
+def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | None = None) -> CurveSet:
+    """Filter ``candidates`` to the F-curves a key tool may change, counting the rest by reason:
+    drivers, linked or library-overridden actions, locked curves or groups, discrete channels."""
+    result = CurveSet()
+    actions = {fcurve.id_data for fcurve in candidates if isinstance(fcurve.id_data, bpy.types.Action)}
+    users = actions_users if actions_users is not None else action_users(actions)
+    seen: set[int] = set()
+    for fcurve in candidates:
+        # The same F-curve can be reached twice (two objects sharing one action): change it once.
+        if fcurve.as_pointer() in seen:
+            continue
+        seen.add(fcurve.as_pointer())
+        action = fcurve.id_data
+        if not isinstance(action, bpy.types.Action):
+            result.skip("driver")
+        elif action.library is not None or not action.is_editable:
+            result.skip("linked")
+        elif fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
+            result.skip("locked")
+        elif is_discrete(fcurve, users.get(action, [])):
+            result.skip("discrete (bool/int/enum)")
+        else:
+            result.fcurves.append(fcurve)
+    return result
+
+
+def read_keys(fcurve: bpy.types.FCurve) -> Keys:
+    """Every key of ``fcurve`` as float64/int/bool arrays, in one ``foreach_get`` per attribute."""
+    points = fcurve.keyframe_points
+    count = len(points)
+    vectors = {}
+    for name in ("co", "handle_left", "handle_right"):
+        buffer = np.empty(2 * count, dtype=np.float32)
+        points.foreach_get(name, buffer)
+        vectors[name] = buffer.reshape(count, 2).astype(np.float64)
+    enums = {}
+    for name in ("interpolation", "easing", "handle_left_type", "handle_right_type"):
+        buffer = np.empty(count, dtype=np.int32)
+        points.foreach_get(name, buffer)
+        enums[name] = buffer
+    select = np.empty(count, dtype=bool)
+    points.foreach_get("select_control_point", select)
+    return Keys(select=select, **vectors, **enums)
+
+
+def write_keys(fcurve: bpy.types.FCurve, keys: Keys, selection: bool = True) -> None:
+    """Replace ``fcurve``'s keys with ``keys`` (adding keys if there are more), then ``update()``.
+
+    Handle types go in together with the handles, before ``update()``, so FREE and ALIGNED handles
+    survive it (auto handles would be recomputed).  ``selection=False`` leaves the keys' selection
+    as the user had it (tools run on whole objects must not change what is selected).
+    """
+    points = fcurve.keyframe_points
+    extra = len(keys.co) - len(points)
+    if extra < 0:
+        raise ValueError(f"keys: {len(keys.co)} keys would drop {-extra} of {fcurve.data_path!r}")
+    if extra:
+        points.add(extra)
+    for name in ("co", "handle_left", "handle_right"):
+        points.foreach_set(name, getattr(keys, name).astype(np.float32).ravel())
+    for name in ("interpolation", "easing", "handle_left_type", "handle_right_type"):
+        points.foreach_set(name, getattr(keys, name).astype(np.int32))
+    if selection:
+        points.foreach_set("select_control_point", keys.select)
+    fcurve.update()
+
+
+def tag_changed(actions: set[bpy.types.ID]) -> None:
+    """Make Blender re-evaluate and redraw after keys were written through ``foreach_set``, which
+    bypasses RNA's own update notifications."""
+    for action in actions:
+        action.update_tag()
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            area.tag_redraw()
+
+
+def insert_keys(
+    animated: bpy.types.ID, data_path: str, index: int, frames: np.ndarray, values: np.ndarray
+) -> bpy.types.FCurve:
+    """Key ``animated``'s property at ``frames`` with ``values`` in bulk and return the F-curve.
+
+    The first key goes through ``keyframe_insert``, which creates the action, slot, layer, strip
+    and channelbag in whichever shape this Blender uses; the others are added in one batch with
+    Blender's defaults for new keys (Bézier, auto-clamped handles).
+    """
+    frames = np.asarray(frames, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    if not animated.keyframe_insert(data_path, index=index, frame=float(frames[0])):
+        raise ValueError(f"data_path: cannot key {data_path!r}[{index}] of {animated.name!r}")
+    _, fcurves, _ = assigned_action(animated)
+    fcurve = next(f for f in fcurves if f.data_path == data_path and f.array_index == max(index, 0))
+    points = fcurve.keyframe_points
+    points.add(len(frames) - len(points))
+    points.foreach_set("co", np.column_stack((frames, values)).astype(np.float32).ravel())
+    points.foreach_set("interpolation", np.full(len(frames), INTERPOLATION_BEZIER, dtype=np.int32))
+    for side in ("handle_left_type", "handle_right_type"):
+        points.foreach_set(side, np.full(len(frames), HANDLE_AUTO_CLAMPED, dtype=np.int32))
+    fcurve.update()
+    return fcurve
