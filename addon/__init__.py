@@ -3,16 +3,20 @@
 This file only wires modules together: each module registers and unregisters its own classes.
 """
 
-if "sidebar" in locals():
-    # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must pick up edits
-    # to the sub-modules too, not only to this file.
-    import importlib
+import importlib
 
-    sidebar = importlib.reload(sidebar)  # noqa: F821 (defined by the first import)
-else:
-    from . import sidebar
+from . import anim_data, interpolate, interpolate_ui, sidebar
+from .core import basis, interpolation, joins
 
-_MODULES = (sidebar,)
+if "_RELOAD_ORDER" in locals():
+    # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must re-run the
+    # sub-modules too, each after the modules it imports from.
+    for _module in _RELOAD_ORDER:  # noqa: F821 (set by the previous run of this file)
+        importlib.reload(_module)
+
+_RELOAD_ORDER = (basis, interpolation, joins, anim_data, sidebar, interpolate, interpolate_ui)
+# Registered in this order (panels after their parents), unregistered in reverse.
+_MODULES = (sidebar, interpolate, interpolate_ui)
 
 
 def register() -> None:

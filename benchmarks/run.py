@@ -6,8 +6,12 @@ same run, so the ratios hold on any machine even where the absolute times do not
 
 from __future__ import annotations
 
+import atexit
 import importlib
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -15,6 +19,11 @@ sys.path[:0] = [str(HERE), str(HERE.parent / "addon")]
 
 
 def main() -> None:
+    user = tempfile.mkdtemp(prefix="keyrig-bench-")
+    # bpy reads this when first imported: the user's own Blender configuration stays untouched.
+    os.environ["BLENDER_USER_RESOURCES"] = user
+    # Registered first, so it runs last: after the extension is uninstalled (extension.py).
+    atexit.register(shutil.rmtree, user, True)
     for path in sorted(HERE.glob("bench_*.py")):
         importlib.import_module(path.stem).run()
 

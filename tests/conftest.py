@@ -61,3 +61,14 @@ def keyrig(extension_zip: Path):
     yield sys.modules[MODULE]
     # bpy 4.2 segfaults and 4.5 hangs at exit while Python-defined classes are still registered.
     bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
+
+
+@pytest.fixture
+def scene(keyrig):
+    """A fresh empty scene with KeyRig still enabled (``read_homefile`` keeps the add-ons;
+    ``read_factory_settings`` would disable them)."""
+    import bpy
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert MODULE in bpy.context.preferences.addons
+    return bpy.context.scene

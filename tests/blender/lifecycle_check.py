@@ -25,8 +25,31 @@ def handler_counts() -> dict[str, int]:
     }
 
 
+MENUS = ("GRAPH_MT_key", "DOPESHEET_MT_key", "GRAPH_MT_context_menu", "DOPESHEET_MT_context_menu")
+
+
 def keyrig_classes() -> set[str]:
     return {name for name in dir(bpy.types) if name.startswith("KEYRIG_")}
+
+
+def keyrig_leftovers() -> list[str]:
+    """Anything KeyRig adds outside its classes: scene settings, menu entries."""
+    leftovers = [name for name in dir(bpy.types.Scene) if name.startswith("keyrig_")]
+    for menu in MENUS:
+        draw_functions = getattr(bpy.types, menu)._dyn_ui_initialize()
+        leftovers += [f"{menu}: {function.__name__}" for function in draw_functions
+                      if function.__module__.startswith(MODULE)]
+    return leftovers
+
+
+def expected_classes(package) -> set[str]:
+    """The Operator, Panel and Menu classes the package's modules register (by name in bpy.types)."""
+    return {
+        cls.__name__
+        for module in package._MODULES
+        for cls in module.CLASSES
+        if not issubclass(cls, bpy.types.PropertyGroup)
+    }
 
 
 def check(condition: bool, message: str) -> None:
@@ -45,10 +68,12 @@ def main(zip_path: str) -> None:
     for cycle in (1, 2):
         addon_utils.enable(MODULE, default_set=True, handle_error=None)
         package = sys.modules[MODULE]
-        expected = {cls.__name__ for cls in package.sidebar.CLASSES}
+        expected = expected_classes(package)
         check(keyrig_classes() == expected, f"cycle {cycle}: registered {keyrig_classes()}, expected {expected}")
+        check(bool(keyrig_leftovers()), f"cycle {cycle}: no scene settings or menu entries registered")
         addon_utils.disable(MODULE, default_set=True, handle_error=None)
         check(not keyrig_classes(), f"cycle {cycle}: left registered after disable: {keyrig_classes()}")
+        check(not keyrig_leftovers(), f"cycle {cycle}: left behind: {keyrig_leftovers()}")
         check(handler_counts() == handlers_before, f"cycle {cycle}: handlers leaked")
 
     # A reload re-runs the package's code, sub-modules included, and it must still register cleanly.
@@ -56,9 +81,10 @@ def main(zip_path: str) -> None:
     package = importlib.reload(package)
     check(package.sidebar.KEYRIG_PT_graph_editor is not panel_before, "reload did not reload sub-modules")
     addon_utils.enable(MODULE, default_set=True, handle_error=None)
-    check(bool(keyrig_classes()), "nothing registered after reload")
+    check(keyrig_classes() == expected_classes(package), "not everything registered after reload")
     addon_utils.disable(MODULE, default_set=True, handle_error=None)
     check(not keyrig_classes(), "left registered after reload and disable")
+    check(not keyrig_leftovers(), f"left behind after reload: {keyrig_leftovers()}")
     check(handler_counts() == handlers_before, "handlers leaked after reload")
 
     # Every module loaded from the extension's folder lives under bl_ext (relative imports only).

@@ -1,0 +1,326 @@
+"""``keyrig.interpolate``: write an interpolator's curve as native Blender keys.
+
+The operator gathers F-curves (selected keys in an animation editor, or the selected objects'
+animation), reads them in bulk, lets ``core.interpolation`` plan every new key, and only when every
+curve planned without error writes them all back.  The panel's settings and the operator share one
+set of property definitions (``InterpolationProperties``).
+"""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+from . import anim_data
+from .core import interpolation
+
+MODES = (
+    ("CATMULL_ROM", "Spline", "Catmull-Rom / cardinal spline: smooth through every key, "
+     "each tangent from its neighbours (local, C1)", "IPO_BEZIER"),
+    ("NATURAL", "Smooth C2", "Natural cubic spline: the smoothest curve through every key, "
+     "continuous curvature (global, C2)", "SMOOTHCURVE"),
+    ("BSPLINE", "B-Spline", "Uniform cubic B-spline: smoothest of all (C2) but approximating: "
+     "keys move onto the curve (values, and frames where keys are unevenly spaced)", "CURVE_BEZCURVE"),
+    ("LINEAR", "Linear", "Straight lines between keys (Blender's Linear)", "IPO_LINEAR"),
+    ("STEPPED", "Stepped", "Hold each key's value until the next (Blender's Constant), "
+     "optionally holding the next key's value, or on twos and threes", "IPO_CONSTANT"),
+    ("EASE", "Ease", "Ease in, out or both: flat cubic tangents or Blender's Sine easing", "IPO_EASE_IN_OUT"),
+    ("TANGENT", "Tangents", "Explicit in and out tangents, or a tangent type: "
+     "flat, linear, spline, clamped, plateau", "HANDLE_FREE"),
+    ("MONOTONE", "No Overshoot", "Smooth through every key, never overshooting between keys "
+     "(monotone cubic)", "HANDLE_AUTOCLAMPED"),
+    ("TCB", "TCB", "Kochanek-Bartels spline with tension, continuity and bias", "HANDLE_ALIGNED"),
+)
+
+SCOPES = (
+    ("AUTO", "Auto", "Selected keys in an animation editor; every key of the selected objects elsewhere"),
+    ("SELECTED_KEYS", "Selected Keys", "Selected keys on the visible, editable F-curves of the animation editor"),
+    ("OBJECTS", "Selected Objects", "Every key of the selected objects' F-curves"),
+)
+
+
+class InterpolationProperties:
+    """The interpolator's options, declared once for the operator and the panel's settings."""
+
+    mode: EnumProperty(name="Mode", items=[(*item, index) for index, item in enumerate(MODES)],
+                       default="CATMULL_ROM", description="The curve family written as keys")
+    tension: FloatProperty(
+        name="Tension", default=0.0, min=-1.0, max=1.0, step=10,
+        description="Scales the tangents by 1 - tension: 0 is Catmull-Rom, 1 gives flat tangents, "
+        "negative overshoots more (Spline and TCB)",
+    )
+    catmull_rom_end: EnumProperty(
+        name="Ends", default="REPEAT", description="Tangent at the first and last key",
+        items=(
+            ("REPEAT", "Repeat End Key", "A virtual key repeats the end key's value (half the end chord's slope)"),
+            ("REFLECT", "Reflect", "A virtual key mirrors the neighbour through the end key (the end chord's slope)"),
+            ("ZERO", "Flat", "Zero slope at the end keys"),
+        ),
+    )
+    natural_end: EnumProperty(
+        name="Ends", default="ZERO_SLOPE", description="The two extra conditions that close the global solve",
+        items=(
+            ("ZERO_SLOPE", "Flat", "Zero slope at the end keys (the notes' choice)"),
+            ("NATURAL", "Natural", "Zero curvature at the end keys"),
+            ("NOT_A_KNOT", "Not-a-Knot", "The first two and last two segments are one cubic each"),
+            ("PERIODIC", "Periodic", "For cycling curves: C2 across the loop (first and last key must match)"),
+        ),
+    )
+    step: EnumProperty(
+        name="Hold", default="CURRENT", description="Which value a stepped segment holds",
+        items=(
+            ("CURRENT", "Current Key", "Hold each key's value until the next key (Blender's Constant)"),
+            ("NEXT", "Next Key", "Jump to the next key's value right after each key (adds a hold key per segment)"),
+            ("EVERY", "On Twos / Threes", "Keep the keys and play the curve on every Nth frame "
+             "with a Stepped F-Modifier (non-destructive)"),
+        ),
+    )
+    step_every: IntProperty(
+        name="Every", default=2, min=1, soft_max=4, max=24,
+        description="Frames each sample is held: 2 is on twos, 3 on threes (1 removes the stepping)",
+    )
+    ease: EnumProperty(
+        name="Ease", default="IN_OUT", description="Which end of each segment is slow",
+        items=(
+            ("IN", "Ease In", "Slow at the start of each segment"),
+            ("OUT", "Ease Out", "Slow at the end of each segment"),
+            ("IN_OUT", "Ease In and Out", "Slow at both ends of each segment"),
+        ),
+    )
+    ease_shape: EnumProperty(
+        name="Shape", default="CUBIC", description="The shape of the ease",
+        items=(
+            ("CUBIC", "Cubic", "Flat Bézier tangents on the eased side"),
+            ("SINE", "Sine", "A portion of a sinusoid (Blender's Sine easing)"),
+        ),
+    )
+    strength: FloatProperty(
+        name="Strength", default=2 / 3, min=0.0, max=1.0, subtype="FACTOR",
+        description="Cubic ease only: flat handle length, a fraction of half the segment "
+        "(0.667 is the classic smoothstep, 1 the strongest without overlap)",
+    )
+    tangent_type: EnumProperty(
+        name="Tangent", default="CUSTOM", description="How the tangents are chosen",
+        items=(
+            ("CUSTOM", "Custom", "The in and out tangents and weights below"),
+            ("FLAT", "Flat", "Zero slope on both sides"),
+            ("LINEAR", "Linear", "Each side points at the neighbouring key"),
+            ("SPLINE", "Spline", "Catmull-Rom: parallel to the line between the neighbours"),
+            ("CLAMPED", "Clamped", "Spline, but flat where a neighbour holds the same value or the key is a peak"),
+            ("PLATEAU", "Plateau", "Spline, flat at peaks and at the ends, never overshooting the keys"),
+        ),
+    )
+    tangent_unit: EnumProperty(
+        name="Unit", default="SLOPE", description="How custom tangents are given",
+        items=(
+            ("SLOPE", "Slope", "Value change per frame"),
+            ("ANGLE", "Angle", "Degrees from horizontal, in value-per-frame units"),
+        ),
+    )
+    tangent_in: FloatProperty(name="In", default=0.0, soft_min=-10.0, soft_max=10.0,
+                              description="Incoming tangent: slope, or angle in degrees")
+    tangent_out: FloatProperty(name="Out", default=0.0, soft_min=-10.0, soft_max=10.0,
+                               description="Outgoing tangent (used only when the tangents are broken)")
+    weight_in: FloatProperty(name="In Weight", default=1 / 3, min=0.01, max=1.0, subtype="FACTOR",
+                             description="Incoming handle length, a fraction of the previous segment (0.333: plain Hermite)")
+    weight_out: FloatProperty(name="Out Weight", default=1 / 3, min=0.01, max=1.0, subtype="FACTOR",
+                              description="Outgoing handle length, a fraction of the next segment (0.333: plain Hermite)")
+    broken: BoolProperty(name="Broken", default=False,
+                         description="Let the out tangent differ from the in tangent (FREE handles)")
+    continuity: FloatProperty(name="Continuity", default=0.0, min=-1.0, max=1.0, step=10,
+                              description="Kochanek-Bartels continuity: non-zero breaks the tangent into a corner")
+    bias: FloatProperty(name="Bias", default=0.0, min=-1.0, max=1.0, step=10,
+                        description="Kochanek-Bartels bias: positive overshoots after the key, negative before")
+
+
+_MODE_OPTIONS = {
+    "CATMULL_ROM": ("tension", "catmull_rom_end"),
+    "NATURAL": ("natural_end",),
+    "BSPLINE": (),
+    "LINEAR": (),
+    "STEPPED": ("step", "step_every"),
+    "EASE": ("ease", "ease_shape", "strength"),
+    "TANGENT": ("tangent_type", "tangent_unit", "tangent_in", "tangent_out", "weight_in", "weight_out", "broken"),
+    "MONOTONE": (),
+    "TCB": ("tension", "continuity", "bias"),
+}
+OPTION_NAMES = tuple(InterpolationProperties.__annotations__)
+# The options the core's plan() takes: the mode is passed on its own, and stepping on twos or
+# threes is a Stepped F-Modifier the operator adds, not a key change.
+_CORE_OPTIONS = tuple(name for name in OPTION_NAMES if name not in {"mode", "step_every"})
+
+
+def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties, mode: str) -> None:
+    """Lay out the options that matter for ``mode`` (redo panel and sidebar alike), greying out
+    those the other options make irrelevant."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    for name in _MODE_OPTIONS[mode]:
+        row = layout.row()
+        row.prop(properties, name)
+        if name == "strength":
+            row.enabled = properties.ease_shape == "CUBIC"
+        elif name == "step_every":
+            row.enabled = properties.step == "EVERY"
+        elif name in {"tangent_unit", "tangent_in", "weight_in", "broken"}:
+            row.enabled = properties.tangent_type == "CUSTOM"
+        elif name in {"tangent_out", "weight_out"}:
+            row.enabled = properties.tangent_type == "CUSTOM" and properties.broken
+
+
+def _curve_label(fcurve: bpy.types.FCurve) -> str:
+    """E.g. 'location[2] in "CubeAction"', for messages."""
+    return f'{fcurve.data_path}[{fcurve.array_index}] in "{fcurve.id_data.name}"'
+
+
+def _gather(context: bpy.types.Context, scope: str) -> tuple[anim_data.CurveSet | None, bool, str]:
+    """``(curves, whole_curves, problem)``: the F-curves in scope, whether every key of them counts
+    as selected (object scope), and a message when there is nothing to work on."""
+    editor_curves = getattr(context, "editable_fcurves", None)
+    if scope == "AUTO":
+        scope = "SELECTED_KEYS" if editor_curves is not None else "OBJECTS"
+    if scope == "SELECTED_KEYS":
+        if editor_curves is None:
+            return None, False, "No animation editor here: use the Selected Objects scope"
+        return anim_data.editable_curves(list(editor_curves)), False, ""
+    objects = list(context.selected_objects)
+    if not objects:
+        return None, True, "Select the animated objects to interpolate"
+    candidates: list[bpy.types.FCurve] = []
+    reasons = []
+    for animated in objects:
+        _, fcurves, why_empty = anim_data.assigned_action(animated)
+        candidates.extend(fcurves)
+        if why_empty:
+            reasons.append(why_empty)
+    if not candidates:
+        return None, True, "Nothing to interpolate: " + "; ".join(reasons)
+    curves = anim_data.editable_curves(candidates)
+    curves.notes.extend(reasons)
+    return curves, True, ""
+
+
+def _set_stepped_modifier(fcurve: bpy.types.FCurve, every: int, first_frame: float) -> None:
+    """Play ``fcurve`` on ``every``s (twos, threes...) with one Stepped F-Modifier aligned to its
+    first key; ``every`` = 1 removes the stepping."""
+    for modifier in [modifier for modifier in fcurve.modifiers if modifier.type == "STEPPED"]:
+        fcurve.modifiers.remove(modifier)
+    if every > 1:
+        modifier = fcurve.modifiers.new("STEPPED")
+        modifier.frame_step = every
+        modifier.frame_offset = first_frame
+
+
+class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
+    """Write the chosen interpolator's curve as native Blender keys"""
+
+    bl_idname = "keyrig.interpolate"
+    bl_label = "Interpolate Keys"
+    bl_options = {"REGISTER", "UNDO"}
+
+    scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="Which keys to change")
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        if getattr(context, "editable_fcurves", None) is not None or context.selected_objects:
+            return True
+        cls.poll_message_set("Select keys in the Graph Editor or Dope Sheet, or select animated objects")
+        return False
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "mode")
+        layout.prop(self, "scope")
+        draw_options(layout, self, self.mode)
+
+    def _options(self) -> interpolation.Options:
+        """The core's options from this operator's properties (raises ValueError on bad values)."""
+        values = {name: getattr(self, name) for name in _CORE_OPTIONS}
+        if values["step"] == "EVERY":
+            # Stepping on twos never reaches the core (see execute); any other mode ignores it.
+            values["step"] = "CURRENT"
+        return interpolation.Options(**values)
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        curves, whole_curves, problem = _gather(context, self.scope)
+        if curves is None:
+            self.report({"ERROR"}, problem)
+            return {"CANCELLED"}
+        # On twos/threes keeps the keys: only the Stepped F-Modifier changes.
+        stepping = self.mode == "STEPPED" and self.step == "EVERY"
+        try:
+            options = None if stepping else self._options()
+        except ValueError as error:
+            self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        # Plan every curve before writing any: one bad curve cancels the whole operation.
+        plans = []
+        for fcurve in curves.fcurves:
+            if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
+                curves.skip("with modifiers (their keys are not what plays back)")
+                continue
+            keys = anim_data.read_keys(fcurve)
+            if whole_curves:
+                keys.select[:] = True
+            elif not keys.select.any():
+                continue
+            if len(keys.co) < 2:
+                curves.skip("with fewer than 2 keys")
+                continue
+            first_frame = float(keys.co[keys.select][0, 0])
+            try:
+                result = None if stepping else interpolation.plan(self.mode, keys, options)
+            except ValueError as error:
+                self.report({"ERROR"}, f"{_curve_label(fcurve)}: {error}; nothing was changed")
+                return {"CANCELLED"}
+            plans.append((fcurve, result, first_frame))
+        summary = curves.skipped_text()
+        if not plans:
+            self.report({"ERROR"}, "No keys to interpolate" + (f" ({summary})" if summary else ""))
+            return {"CANCELLED"}
+        for fcurve, result, first_frame in plans:
+            if result is not None:
+                anim_data.write_keys(fcurve, result.keys, selection=not whole_curves)
+            if self.mode == "STEPPED":
+                _set_stepped_modifier(fcurve, self.step_every if stepping else 1, first_frame)
+        anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in plans})
+        self.report({"INFO"}, self._summary([result for _, result, _ in plans], summary))
+        return {"FINISHED"}
+
+    def _summary(self, results: list, skipped: str) -> str:
+        """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve"."""
+        label = next(item[1] for item in MODES if item[0] == self.mode)
+        count = len(results)
+        if self.mode == "STEPPED" and self.step == "EVERY":
+            message = f"{label}: on {self.step_every}s on {count} F-curve{'s' if count != 1 else ''}"
+        else:
+            changed = sum(result.changed_keys for result in results)
+            message = f"{label}: {changed} keys on {count} F-curve{'s' if count != 1 else ''}"
+            added = sum(result.added_keys for result in results)
+            if added:
+                message += f", {added} keys added"
+        return message + (f"; {skipped}" if skipped else "")
+
+
+def _draw_menu(self, context: bpy.types.Context) -> None:
+    self.layout.separator()
+    self.layout.operator_menu_enum(KEYRIG_OT_interpolate.bl_idname, "mode", text="KeyRig Interpolation")
+
+
+MENUS = ("GRAPH_MT_key", "DOPESHEET_MT_key", "GRAPH_MT_context_menu", "DOPESHEET_MT_context_menu")
+CLASSES = (KEYRIG_OT_interpolate,)
+
+
+def register() -> None:
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    for menu in MENUS:
+        getattr(bpy.types, menu).append(_draw_menu)
+
+
+def unregister() -> None:
+    for menu in reversed(MENUS):
+        getattr(bpy.types, menu).remove(_draw_menu)
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

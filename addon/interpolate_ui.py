@@ -1,0 +1,135 @@
+"""The Interpolate panel of the KeyRig tab (Graph Editor and Dope Sheet) and its settings.
+
+One button per interpolator applies it to the selected keys with the options kept in the
+scene's ``keyrig_interpolation`` settings; each family's options sit in a closed sub-panel.
+The Graph Editor also shows the continuity of the active F-curve's joins.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import bpy
+
+from . import sidebar
+from .core import joins
+from .interpolate import MODES, OPTION_NAMES, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
+
+# Modes whose options get a sub-panel, in button order.
+_OPTION_PANELS = ("CATMULL_ROM", "NATURAL", "STEPPED", "EASE", "TANGENT", "TCB")
+_JOINS_LISTED = 8
+
+
+class KEYRIG_PG_interpolation(InterpolationProperties, bpy.types.PropertyGroup):
+    """The Interpolate panel's options, passed to keyrig.interpolate by its buttons."""
+
+
+def _settings(context: bpy.types.Context) -> KEYRIG_PG_interpolation:
+    return context.scene.keyrig_interpolation
+
+
+class _InterpolatePanel:
+    bl_region_type = "UI"
+    bl_category = sidebar.CATEGORY
+    bl_label = "Interpolate"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        settings = _settings(context)
+        grid = self.layout.grid_flow(row_major=True, columns=3, even_columns=True, align=True)
+        for identifier, label, description, icon in MODES:
+            button = grid.operator(KEYRIG_OT_interpolate.bl_idname, text=label, icon=icon)
+            for name in OPTION_NAMES:
+                setattr(button, name, getattr(settings, name))
+            button.mode = identifier
+
+
+class _OptionsPanel:
+    bl_region_type = "UI"
+    bl_category = sidebar.CATEGORY
+    bl_options = {"DEFAULT_CLOSED"}
+    mode = ""
+
+    def draw(self, context: bpy.types.Context) -> None:
+        draw_options(self.layout, _settings(context), self.mode)
+
+
+class _ContinuityPanel:
+    bl_region_type = "UI"
+    bl_category = sidebar.CATEGORY
+    bl_label = "Continuity"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        fcurve = context.active_editable_fcurve
+        if fcurve is None or len(fcurve.keyframe_points) < 3:
+            layout.label(text="Make an F-curve with 3 or more keys active", icon="INFO")
+            return
+        classes = continuity_of(fcurve)
+        counts: dict[str, int] = {}
+        for result in classes:
+            text = str(result) if result is not None else "not polynomial"
+            counts[text] = counts.get(text, 0) + 1
+        column = layout.column(align=True)
+        column.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(classes)} joins")
+        for text, count in sorted(counts.items()):
+            column.label(text=f"{text}: {count}")
+        frames = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+        fcurve.keyframe_points.foreach_get("co", frames)
+        rough = [(frames[2 * (k + 1)], result) for k, result in enumerate(classes) if result is None or not result.c2]
+        if rough:
+            box = layout.box().column(align=True)
+            box.label(text="Joins below C2:")
+            for frame, result in rough[:_JOINS_LISTED]:
+                box.label(text=f"frame {frame:g}: {result if result is not None else 'not polynomial'}")
+            if len(rough) > _JOINS_LISTED:
+                box.label(text=f"... and {len(rough) - _JOINS_LISTED} more")
+
+
+def continuity_of(fcurve: bpy.types.FCurve) -> list:
+    """``basis.Continuity`` (or None) at each interior key of ``fcurve``: the public read-out."""
+    points = fcurve.keyframe_points
+    count = len(points)
+    arrays = {}
+    for name in ("co", "handle_left", "handle_right"):
+        buffer = np.empty(2 * count, dtype=np.float32)
+        points.foreach_get(name, buffer)
+        arrays[name] = buffer.reshape(count, 2)
+    interpolation = np.empty(count, dtype=np.int32)
+    points.foreach_get("interpolation", interpolation)
+    return joins.join_continuity(arrays["co"], arrays["handle_left"], arrays["handle_right"], interpolation)
+
+
+def _panel_classes() -> tuple[type, ...]:
+    classes: list[type] = []
+    for space, root in (("GRAPH_EDITOR", sidebar.KEYRIG_PT_graph_editor), ("DOPESHEET_EDITOR", sidebar.KEYRIG_PT_dope_sheet)):
+        editor = "graph" if space == "GRAPH_EDITOR" else "dope_sheet"
+        main = type(f"KEYRIG_PT_{editor}_interpolate", (_InterpolatePanel, bpy.types.Panel),
+                    {"bl_space_type": space, "bl_parent_id": root.__name__})
+        classes.append(main)
+        for mode in _OPTION_PANELS:
+            label = next(item[1] for item in MODES if item[0] == mode)
+            classes.append(type(
+                f"KEYRIG_PT_{editor}_{mode.lower()}_options", (_OptionsPanel, bpy.types.Panel),
+                {"bl_space_type": space, "bl_parent_id": main.__name__, "bl_label": f"{label} Options", "mode": mode},
+            ))
+    classes.append(type("KEYRIG_PT_graph_continuity", (_ContinuityPanel, bpy.types.Panel),
+                        {"bl_space_type": "GRAPH_EDITOR", "bl_parent_id": sidebar.KEYRIG_PT_graph_editor.__name__}))
+    return tuple(classes)
+
+
+CLASSES = (KEYRIG_PG_interpolation, *_panel_classes())
+
+
+def register() -> None:
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.keyrig_interpolation = bpy.props.PointerProperty(
+        type=KEYRIG_PG_interpolation, name="KeyRig Interpolation", override={"LIBRARY_OVERRIDABLE"}
+    )
+
+
+def unregister() -> None:
+    del bpy.types.Scene.keyrig_interpolation
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

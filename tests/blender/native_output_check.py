@@ -1,0 +1,60 @@
+"""Run in a fresh interpreter by test_native_output.py: every interpolator's keys, saved, must
+evaluate identically once KeyRig is uninstalled and the file is opened again.
+
+Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
+"""
+
+from __future__ import annotations
+
+import sys
+
+import bpy
+import numpy as np
+
+from test_interpolate import CASES, FRAMES, key_ball
+
+MODULE = "bl_ext.user_default.keyrig"
+
+SAMPLES = np.linspace(FRAMES[0] - 2, FRAMES[-1] + 2, 500)
+
+
+def evaluations() -> dict[str, list[float]]:
+    """Every F-curve of every object, evaluated by Blender (modifiers included)."""
+    result = {}
+    for action in bpy.data.actions:
+        for layer_fcurves in _fcurves(action):
+            for fcurve in layer_fcurves:
+                key = f"{action.name}:{fcurve.data_path}[{fcurve.array_index}]"
+                result[key] = [fcurve.evaluate(float(frame)) for frame in SAMPLES]
+    return result
+
+
+def _fcurves(action):
+    # KeyRig's own compatibility layer is gone after uninstalling, so walk both layouts here.
+    if "layers" in bpy.types.Action.bl_rna.properties:
+        return [bag.fcurves for layer in action.layers for strip in layer.strips for bag in strip.channelbags]
+    return [action.fcurves]
+
+
+def main(zip_path: str, blend_path: str) -> None:
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
+    keyrig = sys.modules[MODULE]
+    for name, case in CASES.items():
+        key_ball(keyrig, name)
+        assert bpy.ops.keyrig.interpolate(scope="OBJECTS", **case) == {"FINISHED"}, name
+    written = evaluations()
+    bpy.ops.wm.save_as_mainfile(filepath=blend_path)
+    repo = next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
+    bpy.ops.extensions.package_uninstall(repo_directory=repo.directory, pkg_id="keyrig")
+    assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
+    bpy.ops.wm.open_mainfile(filepath=blend_path)
+    reopened = evaluations()
+    assert reopened.keys() == written.keys() and len(written) == 2 * len(CASES), sorted(reopened)
+    for key, values in written.items():
+        assert reopened[key] == values, key
+    print(f"native output: {len(written)} F-curves evaluate identically without KeyRig")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

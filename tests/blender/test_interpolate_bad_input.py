@@ -1,0 +1,189 @@
+"""Bad input for keyrig.interpolate: each case gets a clear report and leaves the data untouched."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import bpy
+from test_interpolate import curves_of, key_ball, snapshot
+
+
+@pytest.fixture
+def reports(capfd) -> list[tuple[str, str]]:
+    """What keyrig.interpolate reported, as (level, message), filled in by run()."""
+    capfd.readouterr()
+    return []
+
+
+@pytest.fixture
+def run(reports, capfd):
+    """Call keyrig.interpolate on the selected objects and record its report.  Background Blender
+    prints the INFO report of a finished operator and raises RuntimeError for an ERROR report."""
+
+    def call(**options) -> set[str]:
+        try:
+            result = bpy.ops.keyrig.interpolate(scope="OBJECTS", **options)
+        except RuntimeError as error:
+            reports.append(("ERROR", str(error).removeprefix("Error: ").strip()))
+            return {"CANCELLED"}
+        printed = capfd.readouterr().out
+        reports.extend(("INFO", line.removeprefix("Info: ")) for line in printed.splitlines() if line.startswith("Info: "))
+        return result
+
+    return call
+
+
+def overwrite_co(fcurve, co: np.ndarray) -> None:
+    """Write key positions without update(), as a broken file or another add-on might leave them."""
+    fcurve.keyframe_points.foreach_set("co", co.astype(np.float32).ravel())
+
+
+def test_a_single_key_is_reported_and_left_alone(keyrig, scene, run, reports) -> None:
+    single = bpy.data.objects.new("Single", None)
+    scene.collection.objects.link(single)
+    keyrig.anim_data.insert_keys(single, "location", 0, np.array([5.0]), np.array([1.0]))
+    single.select_set(True)
+    before = snapshot(keyrig, single)
+    assert run(mode="NATURAL") == {"CANCELLED"}
+    assert snapshot(keyrig, single) == before
+    assert reports == [("ERROR", "No keys to interpolate (skipped 1 F-curve with fewer than 2 keys)")]
+
+
+def test_no_animation_at_all_is_reported(keyrig, scene, run, reports) -> None:
+    empty = bpy.data.objects.new("Static", None)
+    scene.collection.objects.link(empty)
+    empty.select_set(True)
+    assert run(mode="CATMULL_ROM") == {"CANCELLED"}
+    assert reports == [("ERROR", 'Nothing to interpolate: "Static" has no action')]
+
+
+BROKEN = {
+    "duplicate": ([1.0, 4.0, 4.0, 11.0, 12.0, 20.0], [0.0, 1.0, 2.0, 0.0, 1.0, 0.0], "frames"),
+    "nan": ([1.0, 4.0, 5.5, 11.0, 12.0, 20.0], [0.0, 1.0, np.nan, 0.0, 1.0, 0.0], "finite"),
+    "inf": ([1.0, 4.0, 5.5, 11.0, 12.0, 20.0], [0.0, 1.0, np.inf, 0.0, 1.0, 0.0], "finite"),
+}
+
+
+@pytest.mark.parametrize("frames, values, word", BROKEN.values(), ids=BROKEN.keys())
+def test_broken_keys_cancel_everything_and_name_the_curve(keyrig, scene, run, reports, frames, values, word) -> None:
+    ball = key_ball(keyrig)
+    overwrite_co(curves_of(keyrig, ball)[("location", 2)], np.column_stack((frames, values)))
+    before = snapshot(keyrig, ball)
+    assert run(mode="CATMULL_ROM") == {"CANCELLED"}
+    # Nothing changed, not even on the healthy location[0] curve: the operator is all or nothing.
+    assert snapshot(keyrig, ball) == before
+    ((level, message),) = reports
+    assert level == "ERROR"
+    assert message.startswith('location[2] in "') and message.endswith("; nothing was changed")
+    assert word in message
+
+
+def test_non_finite_tension_is_refused(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    before = snapshot(keyrig, ball)
+    assert run(mode="CATMULL_ROM", tension=float("nan")) == {"CANCELLED"}
+    assert snapshot(keyrig, ball) == before
+    ((level, message),) = reports
+    assert level == "ERROR" and "tension" in message
+
+
+def test_locked_curves_are_skipped_byte_for_byte(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    locked = curves_of(keyrig, ball)[("location", 0)]
+    locked.lock = True
+    before = snapshot(keyrig, ball)[("location", 0)]
+    assert run(mode="LINEAR") == {"FINISHED"}
+    assert snapshot(keyrig, ball)[("location", 0)] == before
+    assert reports == [("INFO", "Linear: 6 keys on 1 F-curve; skipped 1 locked F-curve")]
+
+
+def test_curves_with_modifiers_are_skipped(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    for fcurve in curves_of(keyrig, ball).values():
+        fcurve.modifiers.new("NOISE")
+    before = snapshot(keyrig, ball)
+    assert run(mode="NATURAL") == {"CANCELLED"}
+    assert snapshot(keyrig, ball) == before
+    assert "skipped 2 F-curves with modifiers" in reports[0][1]
+
+
+def test_discrete_channels_are_skipped(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    ball.keyframe_insert("hide_render", frame=1)
+    ball.hide_render = True
+    ball.keyframe_insert("hide_render", frame=10)
+    before = snapshot(keyrig, ball)[("hide_render", 0)]
+    assert run(mode="CATMULL_ROM") == {"FINISHED"}
+    assert snapshot(keyrig, ball)[("hide_render", 0)] == before
+    assert reports[0][1].endswith("skipped 1 discrete (bool/int/enum) F-curve")
+
+
+def test_an_action_without_a_slot_is_reported(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    action = ball.animation_data.action
+    before = snapshot(keyrig, ball)
+    if keyrig.anim_data.LAYERED_ACTIONS:
+        ball.animation_data.action_slot = None
+        expected = f'"Ball" has action "{action.name}" but no slot assigned'
+    else:
+        # Blender 4.2 has no slots: the nearest case is an object whose action was unassigned.
+        ball.animation_data.action = None
+        expected = '"Ball" has no action'
+    assert run(mode="CATMULL_ROM") == {"CANCELLED"}
+    assert reports == [("ERROR", f"Nothing to interpolate: {expected}")]
+    if keyrig.anim_data.LAYERED_ACTIONS:
+        ball.animation_data.action_slot = action.slots[0]
+    else:
+        ball.animation_data.action = action
+    assert snapshot(keyrig, ball) == before
+
+
+def test_linked_actions_are_skipped(keyrig, scene, run, reports, tmp_path) -> None:
+    key_ball(keyrig, "Source")
+    library = tmp_path / "library.blend"
+    bpy.data.libraries.write(str(library), {bpy.data.objects["Source"].animation_data.action})
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with bpy.data.libraries.load(str(library), link=True) as (source, target):
+        target.actions = list(source.actions)
+    (linked,) = target.actions
+    user = bpy.data.objects.new("User", None)
+    bpy.context.scene.collection.objects.link(user)
+    user.animation_data_create().action = linked
+    if keyrig.anim_data.LAYERED_ACTIONS:
+        user.animation_data.action_slot = linked.slots[0]
+    user.select_set(True)
+    before = snapshot(keyrig, user)
+    assert run(mode="CATMULL_ROM") == {"CANCELLED"}
+    assert snapshot(keyrig, user) == before
+    assert reports[0][1] == "No keys to interpolate (skipped 2 linked F-curves)"
+
+
+def _handles(keyrig, action) -> dict:
+    slot = action.slots[0] if keyrig.anim_data.LAYERED_ACTIONS else None
+    return {
+        (fcurve.data_path, fcurve.array_index): keyrig.anim_data.read_keys(fcurve).handle_right.tobytes()
+        for fcurve in keyrig.anim_data.action_fcurves(action, slot)
+    }
+
+
+def test_nla_tweak_mode_changes_only_the_tweaked_action(keyrig, scene, run, reports) -> None:
+    # The Ball's own action goes into an NLA strip; a second action is pushed on top and tweaked.
+    ball = key_ball(keyrig)
+    base = ball.animation_data.action
+    ball.animation_data.nla_tracks.new().strips.new("Base", 1, base)
+    tweaked = key_ball(keyrig, "Donor").animation_data.action
+    top = ball.animation_data.nla_tracks.new().strips.new("Tweaked", 30, tweaked)
+    ball.animation_data.action = None
+    for track in ball.animation_data.nla_tracks:
+        for strip in track.strips:
+            strip.select = strip == top
+    ball.animation_data.use_tweak_mode = True
+    assert ball.animation_data.action == tweaked
+    base_before, tweaked_before = _handles(keyrig, base), _handles(keyrig, tweaked)
+    for other in bpy.context.selected_objects:
+        other.select_set(False)
+    ball.select_set(True)
+    assert run(mode="NATURAL") == {"FINISHED"}
+    assert _handles(keyrig, base) == base_before
+    assert _handles(keyrig, tweaked) != tweaked_before
