@@ -127,17 +127,21 @@ def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | No
     return result
 
 
+_VECTOR_FIELDS = ("co", "handle_left", "handle_right")
+_ENUM_FIELDS = ("interpolation", "easing", "handle_left_type", "handle_right_type")
+
+
 def read_keys(fcurve: bpy.types.FCurve) -> Keys:
     """Every key of ``fcurve`` as float64/int/bool arrays, in one ``foreach_get`` per attribute."""
     points = fcurve.keyframe_points
     count = len(points)
     vectors = {}
-    for name in ("co", "handle_left", "handle_right"):
+    for name in _VECTOR_FIELDS:
         buffer = np.empty(2 * count, dtype=np.float32)
         points.foreach_get(name, buffer)
         vectors[name] = buffer.reshape(count, 2).astype(np.float64)
     enums = {}
-    for name in ("interpolation", "easing", "handle_left_type", "handle_right_type"):
+    for name in _ENUM_FIELDS:
         buffer = np.empty(count, dtype=np.int32)
         points.foreach_get(name, buffer)
         enums[name] = buffer
@@ -146,26 +150,34 @@ def read_keys(fcurve: bpy.types.FCurve) -> Keys:
     return Keys(select=select, **vectors, **enums)
 
 
-def write_keys(fcurve: bpy.types.FCurve, keys: Keys, selection: bool = True) -> None:
-    """Replace ``fcurve``'s keys with ``keys`` (adding keys if there are more), then ``update()``.
+def write_keys(fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bool = True) -> None:
+    """Make ``fcurve``'s keys ``keys``, given that they are ``before`` now (as read_keys gave them).
 
-    Handle types go in together with the handles, before ``update()``, so FREE and ALIGNED handles
-    survive it (auto handles would be recomputed).  ``selection=False`` leaves the keys' selection
-    as the user had it (tools run on whole objects must not change what is selected).
+    Only attributes that differ are written (each costs a pass over every key).  Handle types go
+    in with the handles, before ``update()``, so FREE and ALIGNED handles survive it; ``update()``
+    (sorting, and recomputing automatic handles against moved neighbours) runs only when keys
+    were added or moved.  ``selection=False`` keeps the user's key selection as it is.
     """
     points = fcurve.keyframe_points
-    extra = len(keys.co) - len(points)
+    extra = len(keys.co) - len(before.co)
     if extra < 0:
         raise ValueError(f"keys: {len(keys.co)} keys would drop {-extra} of {fcurve.data_path!r}")
     if extra:
         points.add(extra)
-    for name in ("co", "handle_left", "handle_right"):
-        points.foreach_set(name, getattr(keys, name).astype(np.float32).ravel())
-    for name in ("interpolation", "easing", "handle_left_type", "handle_right_type"):
-        points.foreach_set(name, getattr(keys, name).astype(np.int32))
-    if selection:
+
+    def changed(name: str) -> bool:
+        return bool(extra) or not np.array_equal(getattr(keys, name), getattr(before, name))
+
+    for name in _VECTOR_FIELDS:
+        if changed(name):
+            points.foreach_set(name, getattr(keys, name).astype(np.float32).ravel())
+    for name in _ENUM_FIELDS:
+        if changed(name):
+            points.foreach_set(name, getattr(keys, name).astype(np.int32))
+    if selection and changed("select"):
         points.foreach_set("select_control_point", keys.select)
-    fcurve.update()
+    if changed("co"):
+        fcurve.update()
 
 
 def tag_changed(actions: set[bpy.types.ID]) -> None:

@@ -274,18 +274,18 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
             except ValueError as error:
                 self.report({"ERROR"}, f"{_curve_label(fcurve)}: {error}; nothing was changed")
                 return {"CANCELLED"}
-            plans.append((fcurve, result, first_frame))
+            plans.append((fcurve, result, keys, first_frame))
         summary = curves.skipped_text()
         if not plans:
             self.report({"ERROR"}, "No keys to interpolate" + (f" ({summary})" if summary else ""))
             return {"CANCELLED"}
-        for fcurve, result, first_frame in plans:
+        for fcurve, result, before, first_frame in plans:
             if result is not None:
-                anim_data.write_keys(fcurve, result.keys, selection=not whole_curves)
+                anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
             if self.mode == "STEPPED":
                 _set_stepped_modifier(fcurve, self.step_every if stepping else 1, first_frame)
-        anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in plans})
-        self.report({"INFO"}, self._summary([result for _, result, _ in plans], summary))
+        anim_data.tag_changed({plan[0].id_data for plan in plans})
+        self.report({"INFO"}, self._summary([plan[1] for plan in plans], summary))
         return {"FINISHED"}
 
     def _summary(self, results: list, skipped: str) -> str:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from extension import keyrig as installed_keyrig
+from installed import keyrig as installed_keyrig
 from timing import median_seconds, print_ratio
 
 CURVES = 1000

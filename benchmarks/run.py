@@ -6,24 +6,18 @@ same run, so the ratios hold on any machine even where the absolute times do not
 
 from __future__ import annotations
 
-import atexit
 import importlib
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE), str(HERE.parent / "addon")]
+sys.path[:0] = [str(HERE), str(HERE.parent / "addon"), str(HERE.parent / "tools")]
+
+import installed  # noqa: E402 (needs the path above)
 
 
 def main() -> None:
-    user = tempfile.mkdtemp(prefix="keyrig-bench-")
-    # bpy reads this when first imported: the user's own Blender configuration stays untouched.
-    os.environ["BLENDER_USER_RESOURCES"] = user
-    # Registered first, so it runs last: after the extension is uninstalled (extension.py).
-    atexit.register(shutil.rmtree, user, True)
+    installed.use_private_user_resources()
     for path in sorted(HERE.glob("bench_*.py")):
         importlib.import_module(path.stem).run()
 

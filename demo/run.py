@@ -1,6 +1,9 @@
 """KeyRig's demo job: ``python demo/run.py --out out`` (``make demo`` runs it in the bpy venv).
 
-Writes ``basis-functions.png``: every basis family of the shared basis module.
+Installs the KeyRig built from this checkout into a private Blender user folder, then writes:
+- ``basis-functions.png``: every basis family of the shared basis module;
+- ``demo.blend``: a bouncing ball per interpolator, side by side;
+- ``interpolators.png``: each ball's height as Blender evaluates it.
 """
 
 from __future__ import annotations
@@ -10,16 +13,30 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "addon"))
+sys.path[:0] = [str(ROOT / "addon"), str(ROOT / "tools")]
 
-from basis_plot import plot_basis_functions  # noqa: E402 (needs the path above)
+import installed  # noqa: E402 (needs the path above)
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "out", help="folder for the pictures")
+    parser.add_argument("--out", type=Path, default=ROOT / "out", help="folder for the results")
     args = parser.parse_args(argv)
+    installed.use_private_user_resources()
+    import bpy
+
+    from basis_plot import plot_basis_functions
+    from interpolators import build_balls, plot_interpolators
+
+    keyrig = installed.keyrig()
     print(plot_basis_functions(args.out / "basis-functions.png"))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    balls = build_balls(keyrig)
+    bpy.context.scene.frame_end = 60
+    args.out.mkdir(parents=True, exist_ok=True)
+    bpy.ops.wm.save_as_mainfile(filepath=str(args.out / "demo.blend"))
+    print(args.out / "demo.blend")
+    print(plot_interpolators(keyrig, balls, args.out / "interpolators.png"))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,146 @@
+"""The Interpolate panel, its menus, poll messages and the continuity read-out.
+
+Nothing draws in background Blender, so draw() runs against a stand-in layout that records what it
+asks for; every property and operator it names is checked against Blender's RNA.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import bpy
+import pytest
+
+from test_interpolate import curves_of, key_ball
+
+
+class RecordingLayout:
+    """Records prop/operator/menu calls; every nested layout records into the same lists."""
+
+    def __init__(self, calls: dict | None = None) -> None:
+        self.calls = calls if calls is not None else {"prop": [], "operator": [], "operator_menu_enum": [], "label": []}
+        self.use_property_split = self.use_property_decorate = False
+        self.enabled = True
+
+    def _nested(self, *args, **kwargs) -> "RecordingLayout":
+        return RecordingLayout(self.calls)
+
+    row = column = box = grid_flow = _nested
+
+    def separator(self, **kwargs) -> None:
+        pass
+
+    def prop(self, data, name: str, **kwargs) -> None:
+        self.calls["prop"].append((data, name))
+
+    def label(self, text: str = "", icon: str = "NONE") -> None:
+        self.calls["label"].append(text)
+
+    def operator(self, idname: str, text: str = "", icon: str = "NONE") -> SimpleNamespace:
+        button = SimpleNamespace()
+        self.calls["operator"].append((idname, text, icon, button))
+        return button
+
+    def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
+        self.calls["operator_menu_enum"].append((idname, prop, text))
+
+
+def _operator_rna(idname: str):
+    module, name = idname.split(".")
+    return getattr(getattr(bpy.ops, module), name).get_rna_type()
+
+
+def _panels(keyrig, space: str) -> list[type]:
+    return [cls for cls in keyrig.interpolate_ui.CLASSES if getattr(cls, "bl_space_type", None) == space]
+
+
+@pytest.mark.parametrize("space", ["GRAPH_EDITOR", "DOPESHEET_EDITOR"])
+def test_interpolate_panel_has_a_button_per_interpolator_with_the_panel_options(keyrig, scene, space) -> None:
+    settings = scene.keyrig_interpolation
+    settings.tension = 0.25
+    (main,) = [cls for cls in _panels(keyrig, space) if cls.bl_label == "Interpolate"]
+    layout = RecordingLayout()
+    main.draw(SimpleNamespace(layout=layout), bpy.context)
+    buttons = layout.calls["operator"]
+    modes = [item.identifier for item in _operator_rna("keyrig.interpolate").properties["mode"].enum_items]
+    assert [button.mode for *_, button in buttons] == modes
+    icons = bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys()
+    properties = _operator_rna("keyrig.interpolate").properties
+    for idname, text, icon, button in buttons:
+        assert idname == "keyrig.interpolate" and text and icon in icons
+        assert button.tension == 0.25
+        assert set(vars(button)) <= set(properties.keys())
+
+
+@pytest.mark.parametrize("space", ["GRAPH_EDITOR", "DOPESHEET_EDITOR"])
+def test_option_sub_panels_show_real_settings(keyrig, scene, space) -> None:
+    options = [cls for cls in _panels(keyrig, space) if cls.bl_label.endswith("Options")]
+    assert {cls.bl_label for cls in options} == {
+        "Spline Options", "Smooth C2 Options", "Stepped Options", "Ease Options", "Tangents Options", "TCB Options"
+    }
+    settings = scene.keyrig_interpolation
+    for cls in options:
+        layout = RecordingLayout()
+        cls.draw(SimpleNamespace(layout=layout, mode=cls.mode), bpy.context)
+        shown = layout.calls["prop"]
+        assert shown, cls.bl_label
+        for data, name in shown:
+            assert data == settings and name in settings.bl_rna.properties, (cls.bl_label, name)
+            assert settings.bl_rna.properties[name].description, name
+
+
+def test_redo_panel_shows_the_mode_options(keyrig, scene) -> None:
+    operator_type = keyrig.interpolate.KEYRIG_OT_interpolate
+    operator = SimpleNamespace(layout=RecordingLayout(), **{name: getattr(scene.keyrig_interpolation, name)
+                                                            for name in keyrig.interpolate.OPTION_NAMES})
+    operator.mode = "TCB"
+    operator_type.draw(operator, bpy.context)
+    assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "tension", "continuity", "bias"]
+
+
+def test_key_and_context_menus_offer_every_interpolator(keyrig, scene) -> None:
+    for menu in keyrig.interpolate.MENUS:
+        functions = getattr(bpy.types, menu)._dyn_ui_initialize()
+        (entry,) = [function for function in functions if function.__module__.startswith(keyrig.__name__)]
+        layout = RecordingLayout()
+        entry(SimpleNamespace(layout=layout), bpy.context)
+        assert layout.calls["operator_menu_enum"] == [("keyrig.interpolate", "mode", "KeyRig Interpolation")]
+
+
+def test_poll_explains_what_is_missing(keyrig, scene) -> None:
+    assert not bpy.ops.keyrig.interpolate.poll()
+    with pytest.raises(RuntimeError, match="Select keys in the Graph Editor or Dope Sheet, or select animated objects"):
+        bpy.ops.keyrig.interpolate()
+
+
+def _graph_editor() -> dict:
+    area = bpy.context.window.screen.areas[0]
+    area.type = "GRAPH_EDITOR"
+    return {"area": area, "region": next(region for region in area.regions if region.type == "UI")}
+
+
+@pytest.mark.parametrize(
+    "mode, expected",
+    [("NATURAL", "C2 G2"), ("LINEAR", "C0 G0"), ("STEPPED", "disjoint")],
+)
+def test_continuity_read_out_classifies_every_join(keyrig, scene, mode, expected) -> None:
+    ball = key_ball(keyrig)
+    bpy.ops.keyrig.interpolate(mode=mode, scope="OBJECTS")
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    classes = keyrig.interpolate_ui.continuity_of(fcurve)
+    assert len(classes) == len(fcurve.keyframe_points) - 2
+    assert {str(result) for result in classes} == {expected}
+
+
+def test_continuity_panel_draws_for_the_active_curve(keyrig, scene) -> None:
+    ball = key_ball(keyrig)
+    bpy.ops.keyrig.interpolate(mode="CATMULL_ROM", scope="OBJECTS")
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    (panel,) = [cls for cls in keyrig.interpolate_ui.CLASSES if getattr(cls, "bl_label", "") == "Continuity"]
+    classes = keyrig.interpolate_ui.continuity_of(fcurve)
+    layout = RecordingLayout()
+    with bpy.context.temp_override(**_graph_editor(), active_editable_fcurve=fcurve):
+        panel.draw(SimpleNamespace(layout=layout), bpy.context)
+    labels = layout.calls["label"]
+    assert labels[0] == "location[2]: 4 joins"
+    assert sum(int(label.split(": ")[1]) for label in labels[1:] if label.startswith(("C", "G"))) == len(classes)
