@@ -52,9 +52,9 @@ build: $(ZIP)
 demo: build
 	$(PY) demo/run.py --out out
 
-# The README's pictures, regenerated from the same code as the demo so they never go stale.
-pictures: venv
-	$(PY) demo/run.py --out docs/images
+# The README's pictures are the demo's own output, so they never go stale.
+pictures: demo
+	cp out/basis-functions.png out/interpolators.png docs/images/
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)

@@ -187,3 +187,46 @@ def test_nla_tweak_mode_changes_only_the_tweaked_action(keyrig, scene, run, repo
     assert run(mode="NATURAL") == {"FINISHED"}
     assert _handles(keyrig, base) == base_before
     assert _handles(keyrig, tweaked) != tweaked_before
+
+
+def test_an_f_curve_without_keys_is_skipped(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    emptied = curves_of(keyrig, ball)[("location", 0)]
+    for point in reversed(list(emptied.keyframe_points)):
+        emptied.keyframe_points.remove(point)
+    assert run(mode="NATURAL") == {"FINISHED"}
+    assert len(emptied.keyframe_points) == 0
+    assert reports == [("INFO", "Smooth C2: 6 keys on 1 F-curve; skipped 1 F-curve with fewer than 2 keys")]
+
+
+def _graph_editor(mode: str = "FCURVES") -> dict:
+    area = bpy.context.window.screen.areas[0]
+    area.type = "GRAPH_EDITOR"
+    area.spaces.active.mode = mode
+    return {"area": area, "region": next(region for region in area.regions if region.type == "WINDOW")}
+
+
+def test_no_selected_keys_in_the_editor_is_reported(keyrig, scene, reports) -> None:
+    ball = key_ball(keyrig)
+    for fcurve in curves_of(keyrig, ball).values():
+        fcurve.keyframe_points.foreach_set("select_control_point", [False] * len(fcurve.keyframe_points))
+    before = snapshot(keyrig, ball)
+    with bpy.context.temp_override(**_graph_editor()):
+        with pytest.raises(RuntimeError, match="No keys to interpolate"):
+            bpy.ops.keyrig.interpolate(mode="CATMULL_ROM")
+    assert snapshot(keyrig, ball) == before
+
+
+def test_driver_curves_are_never_touched(keyrig, scene) -> None:
+    ball = key_ball(keyrig)
+    driver = ball.driver_add("rotation_euler", 0)
+    for modifier in list(driver.modifiers):  # a new driver F-curve comes with a Generator
+        driver.modifiers.remove(modifier)
+    for frame, value in ((0.0, 0.0), (5.0, 1.0), (10.0, 0.0)):
+        driver.keyframe_points.insert(frame, value).select_control_point = True
+    handles = [tuple(point.handle_right) for point in driver.keyframe_points]
+    with bpy.context.temp_override(**_graph_editor("DRIVERS")):
+        with pytest.raises(RuntimeError, match="skipped 1 driver F-curve"):
+            bpy.ops.keyrig.interpolate(mode="LINEAR")
+    assert [tuple(point.handle_right) for point in driver.keyframe_points] == handles
+    assert {point.interpolation for point in driver.keyframe_points} == {"BEZIER"}
