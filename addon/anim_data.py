@@ -52,6 +52,11 @@ def assigned_action(animated: bpy.types.ID) -> tuple[bpy.types.Action | None, li
     return action, fcurves, "" if fcurves else f'action "{action.name}" has no F-curves for "{animated.name}"'
 
 
+def curve_label(fcurve: bpy.types.FCurve) -> str:
+    """E.g. 'location[2] in "CubeAction"', for messages."""
+    return f'{fcurve.data_path}[{fcurve.array_index}] in "{fcurve.id_data.name}"'
+
+
 def _property_type(animated: bpy.types.ID, data_path: str) -> str | None:
     """The RNA type ('FLOAT', 'INT', ...) of the property at ``data_path``, or None if unresolvable."""
     try:
@@ -125,6 +130,43 @@ def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | No
         else:
             result.fcurves.append(fcurve)
     return result
+
+
+def gather(context: bpy.types.Context, scope: str, exclude: str = "") -> tuple[CurveSet | None, bool, str]:
+    """The F-curves a key tool works on: ``(curves, whole_curves, problem)``.
+
+    ``scope``: SELECTED_KEYS (the animation editor's visible, editable F-curves; only their selected
+    keys count), OBJECTS (every key of the selected objects' animation), SCENE (every object in the
+    scene but those named in ``exclude``, comma-separated), or AUTO (SELECTED_KEYS in an animation
+    editor, OBJECTS elsewhere, e.g. in background scripts).  ``whole_curves`` says every key
+    counts; ``curves`` is None when there is nothing to work on, and ``problem`` says why.
+    """
+    editor_curves = getattr(context, "editable_fcurves", None)
+    if scope == "AUTO":
+        scope = "SELECTED_KEYS" if editor_curves is not None else "OBJECTS"
+    if scope == "SELECTED_KEYS":
+        if editor_curves is None:
+            return None, False, "no animation editor here; use the Selected Objects scope"
+        return editable_curves(list(editor_curves)), False, ""
+    if scope == "OBJECTS":
+        objects = list(context.selected_objects)
+        if not objects:
+            return None, True, "no objects selected"
+    else:
+        excluded = {name.strip() for name in exclude.split(",") if name.strip()}
+        objects = [obj for obj in context.scene.objects if obj.name not in excluded]
+    candidates: list[bpy.types.FCurve] = []
+    reasons = []
+    for animated in objects:
+        _, fcurves, why_empty = assigned_action(animated)
+        candidates.extend(fcurves)
+        if why_empty:
+            reasons.append(why_empty)
+    if not candidates and scope == "OBJECTS":
+        return None, True, "; ".join(reasons)
+    curves = editable_curves(candidates)
+    curves.notes.extend(reasons)
+    return curves, True, ""
 
 
 _VECTOR_FIELDS = ("co", "handle_left", "handle_right")

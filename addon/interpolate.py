@@ -168,38 +168,6 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
             row.enabled = properties.tangent_type == "CUSTOM" and properties.broken
 
 
-def _curve_label(fcurve: bpy.types.FCurve) -> str:
-    """E.g. 'location[2] in "CubeAction"', for messages."""
-    return f'{fcurve.data_path}[{fcurve.array_index}] in "{fcurve.id_data.name}"'
-
-
-def _gather(context: bpy.types.Context, scope: str) -> tuple[anim_data.CurveSet | None, bool, str]:
-    """``(curves, whole_curves, problem)``: the F-curves in scope, whether every key of them counts
-    as selected (object scope), and a message when there is nothing to work on."""
-    editor_curves = getattr(context, "editable_fcurves", None)
-    if scope == "AUTO":
-        scope = "SELECTED_KEYS" if editor_curves is not None else "OBJECTS"
-    if scope == "SELECTED_KEYS":
-        if editor_curves is None:
-            return None, False, "No animation editor here: use the Selected Objects scope"
-        return anim_data.editable_curves(list(editor_curves)), False, ""
-    objects = list(context.selected_objects)
-    if not objects:
-        return None, True, "Select the animated objects to interpolate"
-    candidates: list[bpy.types.FCurve] = []
-    reasons = []
-    for animated in objects:
-        _, fcurves, why_empty = anim_data.assigned_action(animated)
-        candidates.extend(fcurves)
-        if why_empty:
-            reasons.append(why_empty)
-    if not candidates:
-        return None, True, "Nothing to interpolate: " + "; ".join(reasons)
-    curves = anim_data.editable_curves(candidates)
-    curves.notes.extend(reasons)
-    return curves, True, ""
-
-
 def _set_stepped_modifier(fcurve: bpy.types.FCurve, every: int, first_frame: float) -> None:
     """Play ``fcurve`` on ``every``s (twos, threes...) with one Stepped F-Modifier aligned to its
     first key; ``every`` = 1 removes the stepping."""
@@ -243,9 +211,9 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
         return interpolation.Options(**values)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
-        curves, whole_curves, problem = _gather(context, self.scope)
+        curves, whole_curves, problem = anim_data.gather(context, self.scope)
         if curves is None:
-            self.report({"ERROR"}, problem)
+            self.report({"ERROR"}, f"Nothing to interpolate: {problem}")
             return {"CANCELLED"}
         # On twos/threes keeps the keys: only the Stepped F-Modifier changes.
         stepping = self.mode == "STEPPED" and self.step == "EVERY"
@@ -272,7 +240,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
             try:
                 result = None if stepping else interpolation.plan(self.mode, keys, options)
             except ValueError as error:
-                self.report({"ERROR"}, f"{_curve_label(fcurve)}: {error}; nothing was changed")
+                self.report({"ERROR"}, f"{anim_data.curve_label(fcurve)}: {error}; nothing was changed")
                 return {"CANCELLED"}
             plans.append((fcurve, result, keys, first_frame))
         summary = curves.skipped_text()
