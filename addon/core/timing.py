@@ -1,0 +1,803 @@
+"""Motion retiming: time maps from old frames to new frames, and what they do to an F-curve's keys.
+
+A time map f is strictly increasing and invertible. Retiming a curve sends every key frame t_k
+through f and scales each handle's frame offset from its key by f′(t_k): the left handle by the
+derivative from the left, the right handle by the derivative from the right (they differ at a
+speed-ramp boundary). No value changes, so a slope in value per frame becomes slope/f′, and for a
+frame-rate conversion (f′ = rate_to/rate_from) the slope in value per second is kept. Under an
+affine map a Bézier segment maps exactly (its frame coordinate is an affine function of the
+segment parameter), so after(f(t)) = before(t) everywhere; other maps are exact at the keys and
+in the slopes there, and `max_deviation` measures what keeping cubic keys costs between them.
+
+Frames are float64 here; Blender stores float32 (spacing 1/16 frame at 1,000,000), so
+`retime_keys` refuses results Blender would merge or reorder. Data flows as in
+core.interpolation: `Keys` in, new `Keys` out, nothing written until the operator does it.
+
+numpy and fractions only; never bpy or mathutils.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from numbers import Integral, Rational, Real
+from typing import Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import basis, interpolation
+
+RateLike = Union[int, float, Fraction]
+
+SIDES = ("LEFT", "RIGHT")
+SNAP_POLICIES = ("KEEP", "SNAP")
+COLLISION_POLICIES = ("REFUSE", "KEEP_SUBFRAME")
+
+#: The notes' frame rates (film 24, broadcast 30 "really 29.97", games 60+) and their companions,
+#: exact: the NTSC rates are 1000/1001 of the whole ones.
+FRAME_RATES: tuple[Fraction, ...] = (
+    Fraction(24000, 1001),
+    Fraction(24),
+    Fraction(25),
+    Fraction(30000, 1001),
+    Fraction(30),
+    Fraction(48),
+    Fraction(50),
+    Fraction(60000, 1001),
+    Fraction(60),
+    Fraction(120),
+)
+
+#: A float rate this close to 23.976, 29.97 or 59.94 means the exact NTSC rate.
+NTSC_TOLERANCE = 1e-3
+
+#: KeyRig writes scene.render.fps (an int in Blender) in 1..MAX_FPS.
+MAX_FPS = 1000
+
+_NTSC_RATES = (Fraction(24000, 1001), Fraction(30000, 1001), Fraction(60000, 1001))
+
+_M_HERMITE = np.array(basis.to_float(basis.M_HERMITE))
+
+#: PCHIP's one-sided end slope falls to 0 when the next span is much steeper; a time map must keep
+#: moving (and extrapolate beyond its end pins), so an end slope is at least this fraction of its
+#: span's chord. Any value in (0, 3) keeps the span monotone; 1/2 stays close to PCHIP's shape.
+_END_SLOPE_FLOOR = 0.5
+
+#: One-sided derivatives this close (relatively) are one derivative: the key is not broken.
+_SAME_SLOPE = 1e-12
+
+#: PinMap.inverse stops when a Newton step moves less than this many frames.
+_INVERSE_TOLERANCE = 1e-12
+
+#: Safeguarded Newton steps at most: bisection alone reaches float resolution in u within 53.
+_INVERSE_STEPS = 64
+
+
+# --- boundary validation ----------------------------------------------------------------------
+
+
+def _real(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _finite(value: object, name: str) -> float:
+    number = _real(value, name)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be finite, got {number!r}")
+    return number
+
+
+def _positive(value: object, name: str) -> float:
+    number = _real(value, name)
+    # NaN fails the comparison, so it is reported here too.
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"{name} must be > 0 and finite, got {number!r}")
+    return number
+
+
+def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return str(value)
+
+
+def _frames(frames: npt.ArrayLike, name: str = "frames") -> np.ndarray:
+    try:
+        array = np.asarray(frames, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numbers, got {frames!r}") from None
+    if not np.all(np.isfinite(array)):
+        bad = float(array[~np.isfinite(array)].flat[0])
+        raise ValueError(f"{name} must be finite, got {bad!r}")
+    return array
+
+
+def _time_map(time_map: object) -> TimeMap:
+    if not isinstance(time_map, TimeMap):
+        raise ValueError(f"time_map must be a TimeMap, got {type(time_map).__name__}")
+    return time_map
+
+
+def _text(frame: float) -> str:
+    """A frame as typed: 10.4, 10, 1000000.0625 (shortest round-trip digits, no exponent)."""
+    return np.format_float_positional(frame, trim="-")
+
+
+def _keys(keys: object) -> interpolation.Keys:
+    """A validated deep copy with float64 coordinates. Unlike interpolation's curves, one key (or
+    none) is fine: retiming a single key moves it."""
+    if not isinstance(keys, interpolation.Keys):
+        raise ValueError(f"keys must be an interpolation.Keys, got {type(keys).__name__}")
+    out = keys.copy()
+    co = np.asarray(out.co, dtype=float)
+    if co.ndim != 2 or co.shape[1] != 2:
+        raise ValueError(f"keys: co must have shape (n, 2), got {co.shape}")
+    count = len(co)
+    for name in ("co", "handle_left", "handle_right"):
+        array = np.asarray(getattr(out, name), dtype=float)
+        if array.shape != (count, 2):
+            raise ValueError(f"keys: {name} must have shape ({count}, 2), got {array.shape}")
+        if not np.all(np.isfinite(array)):
+            index = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
+            raise ValueError(f"keys: {name} must be finite; key {index} has {array[index]}")
+        setattr(out, name, array)
+    for name in ("interpolation", "easing", "handle_left_type", "handle_right_type", "select"):
+        if np.shape(getattr(out, name)) != (count,):
+            shape = np.shape(getattr(out, name))
+            raise ValueError(f"keys: {name} must have shape ({count},), got {shape}")
+    steps = np.diff(co[:, 0])
+    if np.any(steps <= 0):
+        index = int(np.argmax(steps <= 0))
+        raise ValueError(
+            f"keys: frames must be strictly increasing; frames {_text(co[index, 0])} and "
+            f"{_text(co[index + 1, 0])} are not"
+        )
+    return out
+
+
+# --- frame rates ------------------------------------------------------------------------------
+
+
+def _rate(value: object, name: str) -> Fraction:
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a frame rate > 0 and finite, got {value!r}")
+    if isinstance(value, Integral):
+        exact = Fraction(int(value))
+    elif isinstance(value, Rational):
+        exact = Fraction(value.numerator, value.denominator)
+    else:
+        number = _real(value, name)
+        if not (math.isfinite(number) and number > 0):
+            raise ValueError(f"{name} must be a frame rate > 0 and finite, got {number!r}")
+        ntsc = [rate for rate in _NTSC_RATES if abs(number - float(rate)) <= NTSC_TOLERANCE]
+        # str() is the shortest decimal that reads back as this float: 12.5, not its binary value.
+        exact = ntsc[0] if ntsc else Fraction(str(number))
+    if exact <= 0:
+        raise ValueError(f"{name} must be a frame rate > 0 and finite, got {value!r}")
+    return exact
+
+
+def frame_rate(value: RateLike) -> Fraction:
+    """The exact frame rate meant by a number: a float within NTSC_TOLERANCE (1e-3) of 23.976,
+    29.97 or 59.94 is the NTSC rate 24000/1001, 30000/1001 or 60000/1001 (so Blender's
+    fps/fps_base, read back in float32, is recognised); any other positive finite float is taken
+    as written, Fraction(str(value)) (12.5 → 25/2); ints and Fractions are exact already.
+    ValueError naming `value` for 0, negative, NaN or infinite rates."""
+    return _rate(value, "value")
+
+
+def blender_fps(rate: RateLike) -> tuple[int, float]:
+    """Blender's (scene.render.fps, scene.render.fps_base) for a rate (see frame_rate): fps is the
+    nearest whole rate clamped to 1..MAX_FPS and fps_base = fps/rate, so fps/fps_base = rate:
+    30000/1001 → (30, 1.001), 24000/1001 → (24, 1.001), 24 → (24, 1.0), 25 → (25, 1.0)."""
+    exact = _rate(rate, "rate")
+    fps = min(max(round(exact), 1), MAX_FPS)
+    return fps, float(fps / exact)
+
+
+# --- time maps --------------------------------------------------------------------------------
+
+
+class TimeMap(abc.ABC):
+    """A strictly increasing, invertible map f from old frames to new frames, f′ > 0 everywhere.
+    Every method takes a frame or an array of frames (finite; ValueError naming `frames`) and
+    returns a float64 array of the same shape. Maps are values: build a new one to change one."""
+
+    def __call__(self, frames: npt.ArrayLike) -> np.ndarray:
+        """f(t): the new frame of each old frame."""
+        return np.asarray(self._map(_frames(frames)), dtype=float)
+
+    def derivative(self, frames: npt.ArrayLike, side: str = "RIGHT") -> np.ndarray:
+        """f′(t) from the RIGHT, lim h→0⁺ (f(t + h) − f(t))/h, or from the LEFT, lim h→0⁺
+        (f(t) − f(t − h))/h. They differ only where the map changes speed abruptly (SpeedRamp
+        boundaries); both are > 0."""
+        left = _choice(side, "side", SIDES) == "LEFT"
+        return np.asarray(self._derivative(_frames(frames), left), dtype=float)
+
+    def inverse(self, frames: npt.ArrayLike) -> np.ndarray:
+        """f⁻¹(t′): the old frame that maps to each new frame t′."""
+        return np.asarray(self._inverse(_frames(frames)), dtype=float)
+
+    def inverted(self) -> TimeMap:
+        """f⁻¹ as a TimeMap, with (f⁻¹)′(t′) = 1/f′(f⁻¹(t′)) from the same side (f increases), so
+        retiming by it undoes retiming by f."""
+        return _InverseMap(self)
+
+    def _sides(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f′ from the left, f′ from the right) on validated frames; C1 maps compute it once."""
+        return self._derivative(frames, True), self._derivative(frames, False)
+
+    @abc.abstractmethod
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        """f on validated frames."""
+
+    @abc.abstractmethod
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        """The one-sided f′ on validated frames."""
+
+    @abc.abstractmethod
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        """f⁻¹ on validated frames."""
+
+
+class _InverseMap(TimeMap):
+    """f⁻¹ for maps whose inverse is not of their own kind (PinMap)."""
+
+    def __init__(self, forward: TimeMap) -> None:
+        self._forward = forward
+
+    def __repr__(self) -> str:
+        return f"{self._forward!r}.inverted()"
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        return self._forward._inverse(frames)
+
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        forward = self._forward
+        return 1.0 / forward._derivative(forward._inverse(frames), left)
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        return self._forward._map(frames)
+
+    def inverted(self) -> TimeMap:
+        """The forward map itself."""
+        return self._forward
+
+
+class AffineMap(TimeMap):
+    """f(t) = pivot + factor·(t − pivot) + offset: scale time about `pivot` (factor 1.25 makes the
+    move 25 % slower, 0.8 makes it 20 % faster), then shift by `offset`; f′ = factor on both sides
+    and f⁻¹(t′) = pivot + (t′ − pivot − offset)/factor. factor is finite and > 0 (time reversal
+    is not a retime), pivot and offset finite; ValueError naming the argument otherwise."""
+
+    def __init__(self, factor: float, pivot: float = 0.0, offset: float = 0.0) -> None:
+        self.factor = _positive(factor, "factor")
+        self.pivot = _finite(pivot, "pivot")
+        self.offset = _finite(offset, "offset")
+
+    def __repr__(self) -> str:
+        return f"AffineMap({self.factor!r}, pivot={self.pivot!r}, offset={self.offset!r})"
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        return self.pivot + self.factor * (frames - self.pivot) + self.offset
+
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        return np.full(frames.shape, self.factor)
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        return self.pivot + (frames - self.pivot - self.offset) / self.factor
+
+    def inverted(self) -> AffineMap:
+        """The affine f⁻¹: factor 1/factor about pivot + offset, offset −offset."""
+        return AffineMap(1.0 / self.factor, self.pivot + self.offset, -self.offset)
+
+
+class FrameRateMap(AffineMap):
+    """Frame-rate conversion keeping the motion in seconds: frame t at rate r is t/r seconds
+    (frame 0 is 0 s), so f(t) = t·rate_to/rate_from, an AffineMap with pivot 0 and offset 0. The
+    rates go through frame_rate (29.97 is 30000/1001) and `exact_factor` is the exact Fraction
+    p/q; f(t) is computed as t·p/q in float64, one exact product (while |t·p| < 2⁵³) and one
+    correctly rounded division, so integer frames that map to integers map exactly and
+    24 → 30 → 24 is bit-exact on integer frames."""
+
+    def __init__(self, rate_from: RateLike, rate_to: RateLike) -> None:
+        self.rate_from = _rate(rate_from, "rate_from")
+        self.rate_to = _rate(rate_to, "rate_to")
+        self.exact_factor = self.rate_to / self.rate_from
+        super().__init__(float(self.exact_factor))
+        self._numerator = float(self.exact_factor.numerator)
+        self._denominator = float(self.exact_factor.denominator)
+
+    def __repr__(self) -> str:
+        return f"FrameRateMap({self.rate_from}, {self.rate_to})"
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        return frames * self._numerator / self._denominator
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        return frames * self._denominator / self._numerator
+
+    def inverted(self) -> FrameRateMap:
+        """The conversion back, FrameRateMap(rate_to, rate_from)."""
+        return FrameRateMap(self.rate_to, self.rate_from)
+
+
+def _pins(pins: object) -> np.ndarray:
+    try:
+        array = np.array(pins, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"pins must be (old_frame, new_frame) pairs, got {pins!r}") from None
+    if array.ndim != 2 or array.shape[1] != 2 or len(array) < 1:
+        raise ValueError(f"pins must be one or more (old_frame, new_frame) pairs, got {pins!r}")
+    if not np.all(np.isfinite(array)):
+        index = int(np.flatnonzero(~np.isfinite(array).all(axis=1))[0])
+        raise ValueError(f"pins must be finite; pin {index} is {tuple(array[index].tolist())}")
+    for column, which in ((0, "old"), (1, "new")):
+        steps = np.diff(array[:, column])
+        if np.any(steps <= 0):
+            k = int(np.argmax(steps <= 0))
+            problem = "repeat" if steps[k] == 0 else "are out of order"
+            raise ValueError(
+                f"pins must be strictly increasing in both frames; the {which} frames of pins {k} "
+                f"and {k + 1} ({_text(array[k, column])}, {_text(array[k + 1, column])}) {problem}"
+            )
+    return array
+
+
+class PinMap(TimeMap):
+    """A timing curve through pins (old_k, new_k), strictly increasing in both frames (ValueError
+    naming `pins` otherwise: out of order, repeated old or new frames, non-finite, none). One pin
+    is a pure offset, f(t) = t + new_0 − old_0. Two or more: the monotone piecewise-cubic Hermite
+    through the pins, on span k with h_k = old_{k+1} − old_k and u = (t − old_k)/h_k,
+    f(t) = [u³ u² u 1]·M_H·[new_k, new_{k+1}, h_k·m_k, h_k·m_{k+1}] (M_H = basis.M_HERMITE),
+    with pin slopes m_k = (1 − ease)·s_k, s_k from interpolation.monotone_slopes (Fritsch–Butland)
+    and the end slopes first raised to at least half their span's chord (PCHIP may zero them).
+    Then 0 < m_k/Δ_k < 3 on every span, so f′ > 0: strictly increasing by construction. Beyond the
+    first and last pins f continues linearly with the end slopes (C1). `ease` in [0, 1) eases each
+    span into and out of its pins: the pins keep their frames, their speed drops by (1 − ease),
+    and the Hermite shape makes up the time in the middle of the spans (up to 1.5× the span's
+    average speed at ease → 1); ease 0 is plain monotone. f′ is the Hermite derivative (the same
+    from both sides) and f⁻¹ solves f(t) = t′ by safeguarded Newton (bisection fallback) to 1e-12
+    frames."""
+
+    def __init__(self, pins: Sequence[tuple[float, float]], ease: float = 0.0) -> None:
+        array = _pins(pins)
+        self.ease = _real(ease, "ease")
+        if not 0.0 <= self.ease < 1.0:
+            raise ValueError(f"ease must be in [0, 1), got {self.ease!r}")
+        self.pins: tuple[tuple[float, float], ...] = tuple(map(tuple, array.tolist()))
+        self._olds, self._news = array[:, 0].copy(), array[:, 1].copy()
+        if len(array) == 1:
+            self._slopes = np.ones(1)
+            return
+        durations = np.diff(self._olds)
+        chords = np.diff(self._news) / durations
+        slopes = interpolation.monotone_slopes(self._olds, self._news)
+        ends = [0, -1]
+        slopes[ends] = np.maximum(slopes[ends], _END_SLOPE_FLOOR * chords[ends])
+        self._slopes = (1.0 - self.ease) * slopes
+        self._durations = durations
+        geometry = np.stack(
+            [
+                self._news[:-1],
+                self._news[1:],
+                durations * self._slopes[:-1],
+                durations * self._slopes[1:],
+            ],
+            axis=-1,
+        )
+        # Power coefficients per span, highest first: A = M_H·G, i.e. f = ((a·u + b)·u + c)·u + d.
+        self._coefficients = geometry @ _M_HERMITE.T
+
+    def __repr__(self) -> str:
+        return f"PinMap({list(self.pins)!r}, ease={self.ease!r})"
+
+    def _spans(self, frames: np.ndarray, knots: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(knots, frames, side="right") - 1, 0, len(knots) - 2)
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        olds, news, slopes = self._olds, self._news, self._slopes
+        result = np.where(
+            frames < olds[0],
+            news[0] + slopes[0] * (frames - olds[0]),
+            news[-1] + slopes[-1] * (frames - olds[-1]),
+        )
+        inside = (frames >= olds[0]) & (frames < olds[-1])
+        if inside.any():
+            span = self._spans(frames[inside], olds)
+            u = (frames[inside] - olds[span]) / self._durations[span]
+            a, b, c, d = self._coefficients[span].T
+            result[inside] = ((a * u + b) * u + c) * u + d
+        return result
+
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        olds, slopes = self._olds, self._slopes
+        result = np.where(frames < olds[0], slopes[0], slopes[-1])
+        inside = (frames >= olds[0]) & (frames < olds[-1])
+        if inside.any():
+            span = self._spans(frames[inside], olds)
+            u = (frames[inside] - olds[span]) / self._durations[span]
+            a, b, c, _ = self._coefficients[span].T
+            result[inside] = ((3.0 * a * u + 2.0 * b) * u + c) / self._durations[span]
+        return result
+
+    def _sides(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        slopes = self._derivative(frames, False)
+        return slopes, slopes
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        olds, news, slopes = self._olds, self._news, self._slopes
+        result = np.where(
+            frames < news[0],
+            olds[0] + (frames - news[0]) / slopes[0],
+            olds[-1] + (frames - news[-1]) / slopes[-1],
+        )
+        inside = (frames >= news[0]) & (frames < news[-1])
+        if inside.any():
+            targets = frames[inside]
+            span = self._spans(targets, news)
+            a, b, c, d = self._coefficients[span].T
+            duration = self._durations[span]
+            low, high = np.zeros(targets.shape), np.ones(targets.shape)
+            u = (targets - news[span]) / (news[span + 1] - news[span])
+            for _ in range(_INVERSE_STEPS):
+                residual = ((a * u + b) * u + c) * u + d - targets
+                low = np.where(residual < 0.0, u, low)
+                high = np.where(residual > 0.0, u, high)
+                newton = u - residual / ((3.0 * a * u + 2.0 * b) * u + c)
+                # A step too small to move u means converged; one leaving the bracket bisects.
+                keep = (newton == u) | ((newton > low) & (newton < high))
+                step = np.where(keep, newton, 0.5 * (low + high))
+                done = np.all(np.abs(step - u) * duration <= _INVERSE_TOLERANCE)
+                u = step
+                if done:
+                    break
+            result[inside] = olds[span] + u * duration
+        return result
+
+
+class _PiecewiseLinearMap(TimeMap):
+    """f through breakpoints (olds_j, news_j) with slopes[j + 1] on [olds_j, olds_{j+1}),
+    slopes[0] before olds_0 and slopes[-1] after the last breakpoint."""
+
+    def __init__(self, olds: np.ndarray, news: np.ndarray, slopes: np.ndarray) -> None:
+        self._olds, self._news, self._slopes = olds, news, slopes
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        piece = np.searchsorted(self._olds, frames, side="right")
+        anchor = np.maximum(piece - 1, 0)
+        return self._news[anchor] + self._slopes[piece] * (frames - self._olds[anchor])
+
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        # From the left a breakpoint still belongs to the piece that ends there.
+        return self._slopes[np.searchsorted(self._olds, frames, side="left" if left else "right")]
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        piece = np.searchsorted(self._news, frames, side="right")
+        anchor = np.maximum(piece - 1, 0)
+        return self._olds[anchor] + (frames - self._news[anchor]) / self._slopes[piece]
+
+    def inverted(self) -> TimeMap:
+        """f⁻¹, piecewise linear through the swapped breakpoints with reciprocal slopes."""
+        return _PiecewiseLinearMap(self._news, self._olds, 1.0 / self._slopes)
+
+
+def _ranges(ranges: Sequence[Sequence[float]]) -> list[tuple[float, float, float]]:
+    try:
+        items = [tuple(item) for item in ranges]
+    except TypeError:
+        raise ValueError(
+            f"ranges must be (start_frame, end_frame, speed) triples, got {ranges!r}"
+        ) from None
+    if not items:
+        raise ValueError("ranges must hold at least one (start_frame, end_frame, speed) triple")
+    spans = []
+    for index, item in enumerate(items):
+        name = f"ranges[{index}]"
+        if len(item) != 3:
+            raise ValueError(f"{name} must be (start_frame, end_frame, speed), got {item!r}")
+        start, end = _finite(item[0], f"{name} start_frame"), _finite(item[1], f"{name} end_frame")
+        if not start < end:
+            raise ValueError(f"{name} must end after it starts, got {_text(start)}..{_text(end)}")
+        spans.append((start, end, _positive(item[2], f"{name} speed")))
+    spans.sort()
+    for earlier, later in zip(spans, spans[1:]):
+        if later[0] < earlier[1]:
+            raise ValueError(
+                f"ranges must not overlap: {_text(earlier[0])}..{_text(earlier[1])} and "
+                f"{_text(later[0])}..{_text(later[1])} do"
+            )
+    return spans
+
+
+class SpeedRamp(_PiecewiseLinearMap):
+    """Play frame ranges at other speeds: within [start, end) of each (start_frame, end_frame,
+    speed) the motion plays `speed` times as fast (2 is double speed: half the frames), elsewhere
+    at `rest` (1: unchanged), so f is piecewise linear with f′ = 1/speed inside a range and 1/rest
+    outside, continuous, and fixed at the earliest range's start, f(start_0) = start_0: only later
+    timing moves (earlier frames shift, by (start_0 − t)·(1 − 1/rest), only when rest ≠ 1). At a
+    range boundary the one-sided derivatives differ (derivative(side=...)). Ranges may come in
+    any order and may touch but not overlap; speeds and rest are finite and > 0 (ValueError
+    naming `ranges` or `rest`)."""
+
+    def __init__(self, ranges: Sequence[tuple[float, float, float]], rest: float = 1.0) -> None:
+        spans = _ranges(ranges)
+        self.rest = _positive(rest, "rest")
+        self.ranges: tuple[tuple[float, float, float], ...] = tuple(spans)
+        olds, slopes = [spans[0][0]], [1.0 / self.rest]
+        for start, end, speed in spans:
+            if start > olds[-1]:
+                olds.append(start)
+                slopes.append(1.0 / self.rest)
+            olds.append(end)
+            slopes.append(1.0 / speed)
+        slopes.append(1.0 / self.rest)
+        old_frames, piece_slopes = np.array(olds), np.array(slopes)
+        steps = np.diff(old_frames) * piece_slopes[1:-1]
+        new_frames = old_frames[0] + np.concatenate([[0.0], np.cumsum(steps)])
+        super().__init__(old_frames, new_frames, piece_slopes)
+
+    def __repr__(self) -> str:
+        return f"SpeedRamp({list(self.ranges)!r}, rest={self.rest!r})"
+
+
+# --- retiming keys ----------------------------------------------------------------------------
+
+#: Past 2**24 frames float32, as Blender stores keys, cannot even hold whole frames.
+MAX_FRAME = 2**24
+
+
+def _check_spacing(frames: np.ndarray, new_frames: np.ndarray) -> None:
+    """Refuse new frames beyond ±MAX_FRAME, or that Blender would merge (closer than
+    KEY_MERGE_DISTANCE), or that float32, as Blender stores them, would merge or leave that close."""
+    beyond = np.abs(new_frames) > MAX_FRAME
+    if np.any(beyond):
+        k = int(np.argmax(beyond))
+        raise ValueError(
+            f"keys: the key at frame {_text(frames[k])} would land at frame {new_frames[k]:.6g}, "
+            f"beyond ±{MAX_FRAME} where float32 cannot hold whole frames"
+        )
+    gaps = np.diff(new_frames)
+    stored_gaps = np.diff(new_frames.astype(np.float32).astype(float))
+    limit = interpolation.KEY_MERGE_DISTANCE
+    for gap, why in (
+        (gaps, ""),
+        (stored_gaps, " once stored as float32 like Blender does (large frames step coarsely)"),
+    ):
+        if np.any(gap < limit):
+            k = int(np.argmax(gap < limit))
+            problem = "out of order" if gap[k] < 0 else f"closer than {limit:g} frames{why}"
+            raise ValueError(
+                f"keys: the keys at frames {_text(frames[k])} and {_text(frames[k + 1])} would "
+                f"land at frames {_text(new_frames[k])} and {_text(new_frames[k + 1])}, "
+                f"{problem}; Blender would merge or reorder them"
+            )
+
+
+def _moving(moving: npt.ArrayLike | None, count: int) -> np.ndarray:
+    if moving is None:
+        return np.ones(count, dtype=bool)
+    mask = np.asarray(moving)
+    if mask.shape != (count,) or mask.dtype != bool:
+        got = f"{mask.dtype} {mask.shape}"
+        raise ValueError(f"moving must be {count} bools, one per key, got {got}")
+    return mask
+
+
+def _meet_new_overlaps(keys: interpolation.Keys, before: np.ndarray, moving: np.ndarray) -> None:
+    """Where a segment's right handle now passes the next key's left handle in time and did not
+    before, shorten the handles along their own direction (slopes kept) until they meet: Blender
+    only clamps each handle to its segment (BKE_fcurve_correct_bezpart), so crossing handles would
+    make its curve run back in time. Two moving keys shrink by one factor, span/(r + l); next to a
+    key that is not moving, only the moving key's handle shrinks, unless the other handle alone
+    already reaches past the moving key (then both shrink by that one factor)."""
+    frames = keys.co[:, 0]
+    crossing = (keys.handle_right[:-1, 0] > keys.handle_left[1:, 0]) & ~before
+    if not crossing.any():
+        return
+    k = np.flatnonzero(crossing)
+    span = frames[k + 1] - frames[k]
+    right = keys.handle_right[k, 0] - frames[k]
+    left = frames[k + 1] - keys.handle_left[k + 1, 0]
+    together = span / (right + left)
+    # r + l > span, so the handle that makes room alone has a positive length.
+    alone_right = moving[k] & ~moving[k + 1] & (left < span)
+    alone_left = moving[k + 1] & ~moving[k] & (right < span)
+    right_alone = (span - left) / np.where(alone_right, right, 1.0)
+    left_alone = (span - right) / np.where(alone_left, left, 1.0)
+    right_factor = np.where(alone_right, right_alone, np.where(alone_left, 1.0, together))
+    left_factor = np.where(alone_left, left_alone, np.where(alone_right, 1.0, together))
+    for handles, key, factor in (
+        (keys.handle_right, k, right_factor),
+        (keys.handle_left, k + 1, left_factor),
+    ):
+        handles[key] = keys.co[key] + factor[:, None] * (handles[key] - keys.co[key])
+
+
+def retime_keys(
+    keys: interpolation.Keys, time_map: TimeMap, moving: npt.ArrayLike | None = None
+) -> interpolation.Keys:
+    """The keys of one F-curve retimed by f (new arrays; the input is untouched): key frame t_k →
+    f(t_k); left handle frame → f(t_k) + f′₋(t_k)·(x_left − t_k), right handle frame →
+    f(t_k) + f′₊(t_k)·(x_right − t_k) (one-sided derivatives); every value unchanged. `moving`
+    (n bools; default all) picks the keys to retime; the others keep their frames and handles.
+    So Blender keeps the retimed handles, automatic ones (AUTO, AUTO_CLAMPED: collinear) become
+    ALIGNED and VECTOR ones FREE; where f′₋ ≠ f′₊ the key is broken in time and its ALIGNED sides
+    become FREE. Handles the retime makes cross their neighbour's in time are shortened to meet
+    (slopes kept; beside a key that does not move, only the moving key's handle when that is
+    enough). ValueError naming `keys` for invalid keys, or when two
+    new frames would come closer than interpolation.KEY_MERGE_DISTANCE (or cross), in float64 or
+    once rounded to float32 as Blender stores them (it merges such keys); naming `time_map` or
+    `moving` for those arguments."""
+    out = _keys(keys)
+    time_map = _time_map(time_map)
+    moving = _moving(moving, len(out.co))
+    # Whole curves (the common case) index by slice: views, not boolean-mask copies.
+    rows = slice(None) if moving.all() else moving
+    frames = out.co[:, 0].copy()
+    old, new = frames[rows], time_map(frames[rows])
+    new_frames = frames.copy()
+    new_frames[rows] = new
+    _check_spacing(frames, new_frames)
+    left, right = time_map._sides(old)
+    crossing_before = out.handle_right[:-1, 0] > out.handle_left[1:, 0]
+    out.co[rows, 0] = new
+    out.handle_left[rows, 0] = new + left * (out.handle_left[rows, 0] - old)
+    out.handle_right[rows, 0] = new + right * (out.handle_right[rows, 0] - old)
+    broken = np.abs(left - right) > _SAME_SLOPE * np.maximum(left, right)
+    for all_types in (out.handle_left_type, out.handle_right_type):
+        types = all_types[rows]
+        vector = types == interpolation.HANDLE_VECTOR
+        smooth = (types == interpolation.HANDLE_AUTO) | (types == interpolation.HANDLE_AUTO_CLAMPED)
+        types[smooth] = interpolation.HANDLE_ALIGNED
+        aligned = types == interpolation.HANDLE_ALIGNED
+        types[vector | (broken & aligned)] = interpolation.HANDLE_FREE
+        all_types[rows] = types
+    _meet_new_overlaps(out, crossing_before, moving)
+    return out
+
+
+class KeyCollision(ValueError):
+    """Keys that snapping would bring onto one frame (or closer than KEY_MERGE_DISTANCE): `frames`
+    are their frames, `frame` the whole frame they would snap to."""
+
+    def __init__(self, frames: Sequence[float], frame: int, all_snap: bool = True) -> None:
+        self.frames = tuple(float(x) for x in frames)
+        self.frame = frame
+        shown = [_text(x) for x in self.frames]
+        listed = ", ".join(shown[:-1]) + f" and {shown[-1]}"
+        if all_snap:
+            both = "both" if len(shown) == 2 else "all"
+            message = f"keys at frames {listed} would {both} snap to frame {frame}"
+        else:
+            message = f"keys at frames {listed} would collide at frame {frame} (only some snap)"
+        super().__init__(message)
+
+
+@dataclass(frozen=True)
+class SnapResult:
+    """What snap_keys made of a curve's keys."""
+
+    keys: interpolation.Keys
+    """The new keys, as many as before, in the same order."""
+    moved: int
+    """How many keys changed frame."""
+    kept_subframe: int
+    """How many moving keys were left on a sub-frame: every such key under KEEP, the colliding
+    ones under SNAP with KEEP_SUBFRAME."""
+
+
+def _collision(
+    frames: np.ndarray, target: np.ndarray, moving: np.ndarray, close: np.ndarray
+) -> KeyCollision:
+    """The KeyCollision of the first run of keys that snapping brings too close together."""
+    first = int(np.argmax(close))
+    last = first
+    while last + 1 < len(close) and close[last + 1]:
+        last += 1
+    group = slice(first, last + 2)
+    frame = int(target[group][moving[group]][0])
+    return KeyCollision(frames[group].tolist(), frame, bool(moving[group].all()))
+
+
+def snap_keys(
+    keys: interpolation.Keys,
+    policy: str,
+    collisions: str = "REFUSE",
+    moving: npt.ArrayLike | None = None,
+) -> SnapResult:
+    """The sub-frame policy after a retime. "KEEP" returns the keys as they are. "SNAP" moves each
+    moving key (`moving`: n bools, default all) to the nearest whole frame, floor(t + 1/2) (halves
+    go up, as in Blender's snapping), and both its handles by the same amount; values unchanged.
+    Keys that snapping would bring closer than interpolation.KEY_MERGE_DISTANCE (two onto one
+    frame, or one onto or past a key that does not move) collide: collisions="REFUSE" raises
+    KeyCollision (a ValueError) naming their frames; "KEEP_SUBFRAME" leaves the colliding keys
+    where they were, and whatever that makes collide next, until nothing does. The key count
+    never changes and two keys are never merged. Handles the shift makes cross are shortened to
+    meet, as in retime_keys. ValueError naming `keys`, `policy`, `collisions` or `moving`."""
+    out = _keys(keys)
+    _choice(policy, "policy", SNAP_POLICIES)
+    _choice(collisions, "collisions", COLLISION_POLICIES)
+    moving = _moving(moving, len(out.co))
+    frames = out.co[:, 0].copy()
+    whole = np.floor(frames + 0.5)
+    if policy == "KEEP":
+        return SnapResult(out, 0, int(np.count_nonzero(moving & (whole != frames))))
+    kept = np.zeros(len(frames), dtype=bool)
+    while True:
+        target = np.where(moving & ~kept, whole, frames)
+        shifted = target != frames
+        # Only closeness that snapping causes counts; the input's own spacing is not ours to judge.
+        close = (np.diff(target) < interpolation.KEY_MERGE_DISTANCE) & (shifted[:-1] | shifted[1:])
+        if not close.any():
+            break
+        if collisions == "REFUSE":
+            raise _collision(frames, target, moving, close)
+        kept[:-1] |= close & shifted[:-1]
+        kept[1:] |= close & shifted[1:]
+    shift = (target - frames)[:, None] * np.array([1.0, 0.0])
+    crossing_before = out.handle_right[:-1, 0] > out.handle_left[1:, 0]
+    out.co += shift
+    out.handle_left += shift
+    out.handle_right += shift
+    _meet_new_overlaps(out, crossing_before, shifted)
+    return SnapResult(out, int(np.count_nonzero(shifted)), int(np.count_nonzero(kept)))
+
+
+# --- measuring and other frames ---------------------------------------------------------------
+
+
+def max_deviation(
+    before: interpolation.Keys,
+    after: interpolation.Keys,
+    time_map: TimeMap,
+    samples: int = 2000,
+) -> float:
+    """max |after(t′) − before(f⁻¹(t′))| over `samples` evenly spaced new frames t′ from the first
+    to the last key of `after`, plus its key frames, both curves evaluated by
+    interpolation.evaluate (each needs at least 2 keys). Samples within interpolation.KEY_SNAP of a
+    key of either curve (in new frames) are skipped: there Blender shows the key's own value, an
+    artifact of its evaluator rather than of the retime. Float rounding (~1e-12 of the value
+    range) for affine and frame-rate maps; for pin maps and speed ramps with boundaries between
+    keys, the real cost of keeping cubic keys, for the operator to report. samples is an
+    int >= 2."""
+    if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    before, after = _keys(before), _keys(after)
+    time_map = _time_map(time_map)
+    for name, curve in (("before", before), ("after", after)):
+        if len(curve.co) < 2:
+            raise ValueError(f"{name}: need at least 2 keys, got {len(curve.co)}")
+    key_frames = after.co[:, 0]
+    grid = np.linspace(key_frames[0], key_frames[-1], int(samples))
+    landmarks = np.sort(np.concatenate([key_frames, time_map(before.co[:, 0])]))
+    index = np.clip(np.searchsorted(landmarks, grid), 1, len(landmarks) - 1)
+    nearest = np.minimum(np.abs(grid - landmarks[index - 1]), np.abs(landmarks[index] - grid))
+    frames = np.concatenate([grid[nearest >= interpolation.KEY_SNAP], key_frames])
+    difference = interpolation.evaluate(after, frames) - interpolation.evaluate(
+        before, time_map.inverse(frames)
+    )
+    return float(np.max(np.abs(difference)))
+
+
+def retimed_range(start: float, end: float, time_map: TimeMap) -> tuple[float, float]:
+    """(f(start), f(end)) for a scene or preview range (end >= start, both finite); the caller
+    rounds them if it writes Blender's integer frame_start/frame_end."""
+    first, last = _finite(start, "start"), _finite(end, "end")
+    if last < first:
+        raise ValueError(f"end must be >= start, got {_text(first)}..{_text(last)}")
+    new_start, new_end = _time_map(time_map)(np.array([first, last]))
+    return float(new_start), float(new_end)
+
+
+def retime_frames(frames: npt.ArrayLike, time_map: TimeMap) -> np.ndarray:
+    """f(t) for loose frames (markers, NLA strip ends): time_map(frames), with time_map checked."""
+    return _time_map(time_map)(frames)
