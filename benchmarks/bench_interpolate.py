@@ -20,7 +20,8 @@ KEYS = 1000
 LOOP_CURVES = CURVES // 10
 
 
-def _keyed_object(keyrig) -> bpy.types.Object:
+def keyed_object(keyrig) -> bpy.types.Object:
+    """An empty with CURVES custom properties keyed at KEYS uneven frames each, selected."""
     holder = bpy.data.objects.new("Benchmark", None)
     bpy.context.scene.collection.objects.link(holder)
     frames = np.cumsum(np.random.default_rng(1).uniform(0.5, 3.0, KEYS))
@@ -58,7 +59,7 @@ def _python_loop(fcurves) -> None:
 def run() -> None:
     keyrig = installed_keyrig()
     bpy.ops.wm.read_homefile(use_empty=True)
-    holder = _keyed_object(keyrig)
+    holder = keyed_object(keyrig)
     override = _graph_editor_override()
     _, fcurves, _ = keyrig.anim_data.assigned_action(holder)
     print(f"interpolate, {len(fcurves)} F-curves x {KEYS} keys, median of 5")

@@ -1,0 +1,238 @@
+"""Motion retiming operators: ``keyrig.retime_scale``, ``keyrig.retime_fps``, ``keyrig.retime_pins``.
+
+Each builds a time map (``core.retime``), maps the keys of the F-curves in scope through it
+(handles keep their slopes in value per second), and, for the whole scene, the markers, frame and
+preview ranges, NLA strips and the scene's frame rate.  Everything is computed before anything is
+written: one refused curve (keys that would collide) cancels the whole operation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+from bpy.props import CollectionProperty, EnumProperty, FloatProperty, StringProperty
+
+from . import anim_data
+from .core import timing
+from .core.interpolation import Keys
+
+SCOPES = (
+    ("AUTO", "Auto", "Selected keys in an animation editor; the selected objects' animation elsewhere"),
+    ("SELECTED_KEYS", "Selected Keys", "Only the selected keys of the animation editor's visible F-curves"),
+    ("OBJECTS", "Selected Objects", "Every key of the selected objects' animation"),
+    ("SCENE", "Whole Scene", "Every animated object, the markers, frame and preview ranges and NLA strips "
+     "(and, for frame-rate conversion, the scene's frame rate)"),
+)
+
+SUBFRAMES = (
+    ("KEEP", "Keep Sub-frames", "Keys land wherever the map puts them, between frames too"),
+    ("SNAP", "Snap to Frames", "Round keys to whole frames; refuse if two keys would land on one frame"),
+    ("SNAP_KEEP_COLLIDING", "Snap, Keep Collisions", "Round keys to whole frames, but leave keys that "
+     "would land on one frame where they are, and report them"),
+)
+
+
+class KEYRIG_PG_retime_pin(bpy.types.PropertyGroup):
+    """One retime pin: the frame ``old`` moves to ``new``; its ``name`` is a label ("Contact").
+
+    Scripts pass pins as dicts, and Blender needs every property in each: {"name": "", "old": 13,
+    "new": 16}."""
+
+    old: FloatProperty(name="Old", description="Frame before retiming", default=1.0)
+    new: FloatProperty(name="New", description="Where that frame lands", default=1.0)
+
+
+class RetimeProperties:
+    """Options every retime operator shares."""
+
+    scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="What to retime")
+    subframes: EnumProperty(name="Sub-frames", items=SUBFRAMES, default="KEEP",
+                            description="What to do with keys that land between frames")
+    exclude: StringProperty(name="Exclude", default="",
+                            description="Whole Scene only: names of objects to leave alone, comma-separated")
+
+
+@dataclass
+class _Work:
+    """Everything one run will write, computed before any of it is."""
+
+    whole_curves: bool
+    curves: list[tuple[bpy.types.FCurve, Keys, Keys]] = field(default_factory=list)
+    kept_subframe: int = 0
+    deviation: float = 0.0
+
+
+class _RetimeOperator(RetimeProperties):
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        if context.scene is not None:
+            return True
+        cls.poll_message_set("Needs a scene")
+        return False
+
+    def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
+        raise NotImplementedError
+
+    def retime_scene_rate(self) -> tuple[int, float] | None:
+        """(fps, fps_base) to give the scene in Whole Scene scope, or None to keep its rate."""
+        return None
+
+    def _plan(self, curves: anim_data.CurveSet, whole_curves: bool, time_map: timing.TimeMap) -> _Work:
+        """Map every curve's keys; raises ValueError (naming the F-curve) if any cannot be mapped."""
+        work = _Work(whole_curves)
+        snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
+        collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
+        for fcurve in curves.fcurves:
+            before = anim_data.read_keys(fcurve)
+            moving = np.ones(len(before.co), dtype=bool) if whole_curves else before.select
+            if not moving.any():
+                continue
+            try:
+                mapped = timing.retime_keys(before, time_map, moving)
+                snapped = timing.snap_keys(mapped, snap, collisions, moving)
+            except ValueError as error:
+                raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
+            if collisions == "KEEP_SUBFRAME":
+                work.kept_subframe += snapped.kept_subframe
+            if whole_curves:
+                # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
+                work.deviation = max(work.deviation, timing.max_deviation(before, snapped.keys, time_map))
+            work.curves.append((fcurve, before, snapped.keys))
+        return work
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        try:
+            time_map = self.time_map(context)
+        except ValueError as error:
+            self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        curves, whole_curves, problem = anim_data.gather(context, self.scope, self.exclude)
+        if curves is None:
+            self.report({"ERROR"}, f"Nothing to retime: {problem}")
+            return {"CANCELLED"}
+        try:
+            work = self._plan(curves, whole_curves, time_map)
+        except ValueError as error:
+            self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        whole_scene = self.scope == "SCENE"
+        if not work.curves and not whole_scene:
+            skipped = curves.skipped_text()
+            self.report({"ERROR"}, "No keys to retime" + (f" ({skipped})" if skipped else ""))
+            return {"CANCELLED"}
+        for fcurve, before, after in work.curves:
+            anim_data.write_keys(fcurve, after, before, selection=False)
+        if whole_scene:
+            _retime_scene(context.scene, time_map, self.retime_scene_rate(), self.exclude)
+        anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in work.curves})
+        self.report({"INFO"}, self._summary(work, curves.skipped_text()))
+        return {"FINISHED"}
+
+    def _summary(self, work: _Work, skipped: str) -> str:
+        keys = sum(len(before.co) for _, before, _ in work.curves)
+        message = f"Retimed {keys} keys on {len(work.curves)} F-curve{'s' if len(work.curves) != 1 else ''}"
+        if work.whole_curves:
+            message += f", max deviation {work.deviation:.3g}"
+        if work.kept_subframe:
+            message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
+        return message + (f"; {skipped}" if skipped else "")
+
+
+def _retime_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude: str) -> None:
+    """Markers, frame and preview ranges and NLA strips through ``time_map``; the frame rate too."""
+    for marker in scene.timeline_markers:
+        marker.frame = round(float(time_map(float(marker.frame))))
+    start, end = (round(float(frame)) for frame in time_map(np.array([scene.frame_start, scene.frame_end], float)))
+    scene.frame_end = max(end, start)
+    scene.frame_start = start
+    if scene.use_preview_range:
+        start, end = (round(float(frame)) for frame in time_map(
+            np.array([scene.frame_preview_start, scene.frame_preview_end], float)))
+        scene.frame_preview_end = max(end, start)
+        scene.frame_preview_start = start
+    excluded = {name.strip() for name in exclude.split(",") if name.strip()}
+    for obj in scene.objects:
+        if obj.name not in excluded and obj.animation_data is not None:
+            for track in obj.animation_data.nla_tracks:
+                _retime_strips(list(track.strips), time_map)
+    if rate is not None:
+        scene.render.fps, scene.render.fps_base = rate
+
+
+def _retime_strips(strips: list[bpy.types.NlaStrip], time_map: timing.TimeMap) -> None:
+    """Move and stretch a track's strips.  ``frame_start_ui`` moves a strip whole and
+    ``frame_end_ui`` then stretches it; strips moving later go last-first and strips moving earlier
+    first-first, so a strip is never pushed into a neighbour that has not moved yet."""
+    targets = {strip.as_pointer(): time_map(np.array([strip.frame_start, strip.frame_end])) for strip in strips}
+    later = sorted((s for s in strips if targets[s.as_pointer()][0] > s.frame_start), key=lambda s: -s.frame_start)
+    earlier = sorted((s for s in strips if targets[s.as_pointer()][0] <= s.frame_start), key=lambda s: s.frame_start)
+    for strip in later + earlier:
+        start, end = (float(frame) for frame in targets[strip.as_pointer()])
+        strip.frame_start_ui = start
+        strip.frame_end_ui = end
+
+
+class KEYRIG_OT_retime_scale(_RetimeOperator, bpy.types.Operator):
+    """Scale the timing about a pivot frame: a factor above 1 slows the motion, below 1 speeds it up"""
+
+    bl_idname = "keyrig.retime_scale"
+    bl_label = "Retime: Scale"
+
+    factor: FloatProperty(name="Factor", default=1.0, soft_min=0.1, soft_max=10.0, step=10,
+                          description="New duration over old: 1.25 makes the motion 25% longer (slower)")
+    pivot: FloatProperty(name="Pivot", default=1.0, description="The frame that stays where it is")
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        self.pivot = context.scene.frame_current
+        return self.execute(context)
+
+    def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
+        return timing.AffineMap(self.factor, self.pivot)
+
+
+class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
+    """Convert between frame rates keeping the motion in real time (23.976, 29.97 and 59.94 are the
+    exact NTSC rates)"""
+
+    bl_idname = "keyrig.retime_fps"
+    bl_label = "Retime: Frame Rate"
+
+    fps_from: FloatProperty(name="From", default=24.0, soft_min=1.0, soft_max=240.0,
+                            description="The rate the animation was made at (frames per second)")
+    fps_to: FloatProperty(name="To", default=30.0, soft_min=1.0, soft_max=240.0,
+                          description="The rate to convert to; Whole Scene also sets the scene's frame rate")
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        render = context.scene.render
+        self.fps_from = render.fps / render.fps_base
+        return self.execute(context)
+
+    def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
+        return timing.FrameRateMap(timing.frame_rate(self.fps_from), timing.frame_rate(self.fps_to))
+
+    def retime_scene_rate(self) -> tuple[int, float]:
+        return timing.blender_fps(timing.frame_rate(self.fps_to))
+
+
+class KEYRIG_OT_retime_pins(_RetimeOperator, bpy.types.Operator):
+    """Retime through pins: each pin moves an old frame to a new one, with a smooth, monotone timing
+    curve between them"""
+
+    bl_idname = "keyrig.retime_pins"
+    bl_label = "Retime: Pins"
+
+    pins: CollectionProperty(type=KEYRIG_PG_retime_pin, name="Pins",
+                             description="Old frame to new frame; olds and news must both increase")
+    ease: FloatProperty(name="Ease", default=0.0, min=0.0, max=0.95, subtype="FACTOR",
+                        description="Slow in and out of every pin (0: the plain monotone timing curve)")
+
+    def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
+        return timing.PinMap([(pin.old, pin.new) for pin in self.pins], ease=self.ease)
+
+
+CLASSES = (KEYRIG_PG_retime_pin, KEYRIG_OT_retime_scale, KEYRIG_OT_retime_fps, KEYRIG_OT_retime_pins)
+register, unregister = bpy.utils.register_classes_factory(CLASSES)

@@ -1,0 +1,208 @@
+"""The Retime panel of the KeyRig tab (Dope Sheet and Graph Editor) and its settings: scale, frame
+rate presets with real names, an editable list of retime pins, and the resulting duration."""
+
+from __future__ import annotations
+
+import bpy
+import numpy as np
+from bpy.props import CollectionProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+from . import sidebar
+from .core import timing
+from .retime import (
+    SCOPES,
+    SUBFRAMES,
+    KEYRIG_OT_retime_fps,
+    KEYRIG_OT_retime_pins,
+    KEYRIG_OT_retime_scale,
+    KEYRIG_PG_retime_pin,
+)
+
+#: (from, to, label): the conversions animators ask for, by their real names.
+FPS_PRESETS = (
+    (24.0, 29.97, "Film 24 → NTSC 29.97"),
+    (24.0, 30.0, "Film 24 → 30"),
+    (24.0, 25.0, "Film 24 → PAL 25"),
+    (25.0, 24.0, "PAL 25 → Film 24"),
+    (30.0, 29.97, "30 → NTSC 29.97"),
+    (60.0, 24.0, "60 → Film 24"),
+    (120.0, 24.0, "120 → Film 24"),
+)
+
+
+class KEYRIG_PG_retime(bpy.types.PropertyGroup):
+    """The Retime panel's settings, passed to the retime operators by its buttons."""
+
+    scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="What to retime")
+    subframes: EnumProperty(name="Sub-frames", items=SUBFRAMES, default="KEEP",
+                            description="What to do with keys that land between frames")
+    exclude: StringProperty(name="Exclude", description="Whole Scene only: objects to leave alone, comma-separated")
+    factor: FloatProperty(name="Factor", default=1.25, soft_min=0.1, soft_max=10.0, step=10,
+                          description="New duration over old: 1.25 makes the motion 25% longer (slower)")
+    pivot: FloatProperty(name="Pivot", default=1.0, description="The frame that stays where it is")
+    fps_from: FloatProperty(name="From", default=24.0, soft_min=1.0, soft_max=240.0,
+                            description="The rate the animation was made at (frames per second)")
+    fps_to: FloatProperty(name="To", default=30.0, soft_min=1.0, soft_max=240.0,
+                          description="The rate to convert to")
+    pins: CollectionProperty(type=KEYRIG_PG_retime_pin, name="Pins")
+    active_pin: IntProperty(name="Active Pin", default=0, min=0)
+    ease: FloatProperty(name="Ease", default=0.0, min=0.0, max=0.95, subtype="FACTOR",
+                        description="Slow in and out of every pin (0: the plain monotone timing curve)")
+
+
+def _settings(context: bpy.types.Context) -> KEYRIG_PG_retime:
+    return context.scene.keyrig_retime
+
+
+class KEYRIG_UL_retime_pins(bpy.types.UIList):
+    """Retime pins: old frame → new frame."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        row = layout.row(align=True)
+        row.prop(item, "old", text="", emboss=False)
+        row.label(text="→")
+        row.prop(item, "new", text="", emboss=False)
+
+
+class KEYRIG_OT_retime_pin_add(bpy.types.Operator):
+    """Add a retime pin at the current frame (old and new both the current frame)"""
+
+    bl_idname = "keyrig.retime_pin_add"
+    bl_label = "Add Retime Pin"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        settings = _settings(context)
+        pin = settings.pins.add()
+        pin.old = pin.new = context.scene.frame_current
+        settings.active_pin = len(settings.pins) - 1
+        return {"FINISHED"}
+
+
+class KEYRIG_OT_retime_pin_remove(bpy.types.Operator):
+    """Remove the active retime pin"""
+
+    bl_idname = "keyrig.retime_pin_remove"
+    bl_label = "Remove Retime Pin"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        if context.scene is not None and len(_settings(context).pins):
+            return True
+        cls.poll_message_set("There are no retime pins")
+        return False
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        settings = _settings(context)
+        settings.pins.remove(min(settings.active_pin, len(settings.pins) - 1))
+        settings.active_pin = max(0, min(settings.active_pin, len(settings.pins) - 1))
+        return {"FINISHED"}
+
+
+def duration_text(scene: bpy.types.Scene, time_map: timing.TimeMap | None, rate: float | None = None) -> str:
+    """E.g. "1–120: 120 frames, 5.00 s" for the scene range, and where ``time_map`` takes it."""
+    render = scene.render
+    old_rate = render.fps / render.fps_base
+    start, end = scene.frame_start, scene.frame_end
+    text = f"{start}–{end}: {end - start + 1} frames, {(end - start + 1) / old_rate:.2f} s"
+    if time_map is None:
+        return text
+    new_start, new_end = (round(float(frame)) for frame in time_map(np.array([start, end], dtype=float)))
+    new_rate = float(rate) if rate is not None else old_rate
+    return f"{text} → {new_start}–{new_end}: {new_end - new_start + 1} frames, {(new_end - new_start + 1) / new_rate:.2f} s"
+
+
+def _copy(button, settings: KEYRIG_PG_retime, *names: str) -> None:
+    for name in ("scope", "subframes", "exclude", *names):
+        setattr(button, name, getattr(settings, name))
+
+
+class _RetimePanel:
+    bl_region_type = "UI"
+    bl_category = sidebar.CATEGORY
+    bl_label = "Retime"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        settings = _settings(context)
+        scene = context.scene
+        column = layout.column()
+        column.use_property_split = True
+        column.use_property_decorate = False
+        column.prop(settings, "scope")
+        column.prop(settings, "subframes")
+        if settings.scope == "SCENE":
+            column.prop(settings, "exclude")
+
+        box = layout.box()
+        box.label(text="Scale", icon="ARROW_LEFTRIGHT")
+        row = box.row(align=True)
+        row.prop(settings, "factor")
+        row.prop(settings, "pivot")
+        _copy(box.operator(KEYRIG_OT_retime_scale.bl_idname, text="Scale Timing"), settings, "factor", "pivot")
+        box.label(text=_safe_duration(scene, lambda: timing.AffineMap(settings.factor, settings.pivot)))
+
+        box = layout.box()
+        box.label(text="Frame Rate", icon="TIME")
+        grid = box.grid_flow(columns=2, even_columns=True, align=True)
+        for fps_from, fps_to, label in FPS_PRESETS:
+            button = grid.operator(KEYRIG_OT_retime_fps.bl_idname, text=label)
+            _copy(button, settings)
+            button.fps_from, button.fps_to = fps_from, fps_to
+        row = box.row(align=True)
+        row.prop(settings, "fps_from")
+        row.prop(settings, "fps_to")
+        _copy(box.operator(KEYRIG_OT_retime_fps.bl_idname, text="Convert"), settings, "fps_from", "fps_to")
+        box.label(text=_safe_duration(scene, lambda: timing.FrameRateMap(
+            timing.frame_rate(settings.fps_from), timing.frame_rate(settings.fps_to)), settings.fps_to))
+
+        box = layout.box()
+        box.label(text="Retime Pins", icon="PINNED")
+        row = box.row()
+        row.template_list("KEYRIG_UL_retime_pins", "", settings, "pins", settings, "active_pin", rows=3)
+        buttons = row.column(align=True)
+        buttons.operator(KEYRIG_OT_retime_pin_add.bl_idname, text="", icon="ADD")
+        buttons.operator(KEYRIG_OT_retime_pin_remove.bl_idname, text="", icon="REMOVE")
+        box.prop(settings, "ease")
+        button = box.operator(KEYRIG_OT_retime_pins.bl_idname, text="Retime by Pins")
+        _copy(button, settings, "ease")
+        for pin in settings.pins:
+            copy = button.pins.add()
+            copy.old, copy.new = pin.old, pin.new
+        box.label(text=_safe_duration(scene, lambda: timing.PinMap([(pin.old, pin.new) for pin in settings.pins],
+                                                                    ease=settings.ease)))
+
+
+def _safe_duration(scene: bpy.types.Scene, make_map, rate: float | None = None) -> str:
+    """The duration read-out, or what is wrong with the settings (drawing must never raise)."""
+    try:
+        return duration_text(scene, make_map(), timing.frame_rate(rate) if rate is not None else None)
+    except ValueError as error:
+        return f"{error}"
+
+
+def _panel_classes() -> tuple[type, ...]:
+    return tuple(
+        type(f"KEYRIG_PT_{editor}_retime", (_RetimePanel, bpy.types.Panel),
+             {"bl_space_type": root.bl_space_type, "bl_parent_id": root.__name__})
+        for editor, root in (("graph", sidebar.KEYRIG_PT_graph_editor), ("dope_sheet", sidebar.KEYRIG_PT_dope_sheet))
+    )
+
+
+CLASSES = (KEYRIG_PG_retime, KEYRIG_UL_retime_pins, KEYRIG_OT_retime_pin_add, KEYRIG_OT_retime_pin_remove,
+           *_panel_classes())
+
+
+def register() -> None:
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.keyrig_retime = bpy.props.PointerProperty(
+        type=KEYRIG_PG_retime, name="KeyRig Retime", override={"LIBRARY_OVERRIDABLE"}
+    )
+
+
+def unregister() -> None:
+    del bpy.types.Scene.keyrig_retime
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
