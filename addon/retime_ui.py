@@ -170,6 +170,9 @@ class _RetimePanel:
         for pin in settings.pins:
             copy = button.pins.add()
             copy.old, copy.new = pin.old, pin.new
+        if not settings.pins:
+            box.label(text="Add a pin for each frame to move (old → new)", icon="INFO")
+            return
         box.label(text=_safe_duration(scene, lambda: timing.PinMap([(pin.old, pin.new) for pin in settings.pins],
                                                                     ease=settings.ease)))
 

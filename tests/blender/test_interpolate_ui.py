@@ -11,38 +11,8 @@ from types import SimpleNamespace
 import bpy
 import pytest
 
+from recording_layout import RecordingLayout
 from test_interpolate import curves_of, key_ball
-
-
-class RecordingLayout:
-    """Records prop/operator/menu calls; every nested layout records into the same lists."""
-
-    def __init__(self, calls: dict | None = None) -> None:
-        self.calls = calls if calls is not None else {"prop": [], "operator": [], "operator_menu_enum": [], "label": []}
-        self.use_property_split = self.use_property_decorate = False
-        self.enabled = True
-
-    def _nested(self, *args, **kwargs) -> "RecordingLayout":
-        return RecordingLayout(self.calls)
-
-    row = column = box = grid_flow = _nested
-
-    def separator(self, **kwargs) -> None:
-        pass
-
-    def prop(self, data, name: str, **kwargs) -> None:
-        self.calls["prop"].append((data, name))
-
-    def label(self, text: str = "", icon: str = "NONE") -> None:
-        self.calls["label"].append(text)
-
-    def operator(self, idname: str, text: str = "", icon: str = "NONE") -> SimpleNamespace:
-        button = SimpleNamespace()
-        self.calls["operator"].append((idname, text, icon, button))
-        return button
-
-    def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
-        self.calls["operator_menu_enum"].append((idname, prop, text))
 
 
 def _operator_rna(idname: str):

@@ -1,0 +1,59 @@
+"""A stand-in for UILayout, which cannot be constructed in background Blender: it records what a
+panel's draw() asks for, so tests can check every property and operator against Blender's RNA."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+
+class _Collection(list):
+    """A collection property of recorded operator properties: add() appends a new item."""
+
+    def add(self) -> SimpleNamespace:
+        item = SimpleNamespace()
+        self.append(item)
+        return item
+
+
+class RecordedButton(SimpleNamespace):
+    """The operator properties draw() sets on a button; collection properties collect their items."""
+
+    def __getattr__(self, name: str) -> _Collection:
+        collection = _Collection()
+        setattr(self, name, collection)
+        return collection
+
+
+class RecordingLayout:
+    """Records prop/operator/menu calls; every nested layout records into the same lists."""
+
+    def __init__(self, calls: dict | None = None) -> None:
+        self.calls = calls if calls is not None else {"prop": [], "operator": [], "operator_menu_enum": [], "label": []}
+        self.use_property_split = self.use_property_decorate = False
+        self.enabled = True
+
+    def _nested(self, *args, **kwargs) -> "RecordingLayout":
+        return RecordingLayout(self.calls)
+
+    row = column = box = grid_flow = _nested
+
+    def template_list(self, list_type: str, list_id: str, data, property_name: str, active_data,
+                      active_property: str, **kwargs) -> None:
+        self.calls.setdefault("template_list", []).append((list_type, data, property_name, active_data, active_property))
+
+    def separator(self, **kwargs) -> None:
+        pass
+
+    def prop(self, data, name: str, **kwargs) -> None:
+        self.calls["prop"].append((data, name))
+
+    def label(self, text: str = "", icon: str = "NONE") -> None:
+        self.calls["label"].append(text)
+
+    def operator(self, idname: str, text: str = "", icon: str = "NONE") -> RecordedButton:
+        button = RecordedButton()
+        self.calls["operator"].append((idname, text, icon, button))
+        return button
+
+    def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
+        self.calls["operator_menu_enum"].append((idname, prop, text))

@@ -1,0 +1,69 @@
+"""The Retime panel: real names for frame-rate presets, the pin list, and the duration read-out."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import bpy
+import pytest
+
+from recording_layout import RecordingLayout
+
+
+def _draw(keyrig, space: str) -> RecordingLayout:
+    (panel,) = [cls for cls in keyrig.retime_ui.CLASSES if getattr(cls, "bl_space_type", None) == space]
+    layout = RecordingLayout()
+    panel.draw(SimpleNamespace(layout=layout), bpy.context)
+    return layout
+
+
+def _rna_properties(idname: str):
+    module, name = idname.split(".")
+    return getattr(getattr(bpy.ops, module), name).get_rna_type().properties
+
+
+@pytest.mark.parametrize("space", ["GRAPH_EDITOR", "DOPESHEET_EDITOR"])
+def test_every_button_passes_real_operator_properties(keyrig, scene, space) -> None:
+    settings = scene.keyrig_retime
+    for old, new in ((1.0, 1.0), (12.0, 18.0)):
+        pin = settings.pins.add()
+        pin.old, pin.new = old, new
+    layout = _draw(keyrig, space)
+    buttons = layout.calls["operator"]
+    for idname, text, icon, button in buttons:
+        properties = _rna_properties(idname)
+        assert set(vars(button)) <= set(properties.keys()), (idname, vars(button))
+    presets = [text for idname, text, _, _ in buttons if idname == "keyrig.retime_fps" and "→" in text]
+    assert "Film 24 → NTSC 29.97" in presets and len(presets) == len(keyrig.retime_ui.FPS_PRESETS)
+    (pins_button,) = [button for idname, _, _, button in buttons if idname == "keyrig.retime_pins"]
+    assert [(pin.old, pin.new) for pin in pins_button.pins] == [(1.0, 1.0), (12.0, 18.0)]
+    assert layout.calls["template_list"] == [("KEYRIG_UL_retime_pins", settings, "pins", settings, "active_pin")]
+    for data, name in layout.calls["prop"]:
+        assert name in data.bl_rna.properties and data.bl_rna.properties[name].description, name
+
+
+def test_duration_read_out_follows_the_settings(keyrig, scene) -> None:
+    scene.render.fps, scene.render.fps_base = 24, 1.0
+    scene.frame_start, scene.frame_end = 1, 240
+    settings = scene.keyrig_retime
+    settings.factor, settings.pivot = 1.5, 1.0
+    settings.fps_from, settings.fps_to = 24.0, 30.0
+    labels = _draw(keyrig, "GRAPH_EDITOR").calls["label"]
+    assert "1–240: 240 frames, 10.00 s → 1–360: 360 frames, 15.00 s" in labels
+    # Frame 1 at 24 fps is 1.25 at 30 fps, which rounds back to frame 1.
+    assert "1–240: 240 frames, 10.00 s → 1–300: 300 frames, 10.00 s" in labels
+    assert labels[-1] == "Add a pin for each frame to move (old → new)"
+    for old, new in ((1.0, 1.0), (240.0, 300.0)):
+        pin = settings.pins.add()
+        pin.old, pin.new = old, new
+    assert _draw(keyrig, "GRAPH_EDITOR").calls["label"][-1] == "1–240: 240 frames, 10.00 s → 1–300: 300 frames, 12.50 s"
+
+
+def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:
+    scene.frame_current = 17
+    assert bpy.ops.keyrig.retime_pin_add() == {"FINISHED"}
+    settings = bpy.context.scene.keyrig_retime
+    assert [(pin.old, pin.new) for pin in settings.pins] == [(17.0, 17.0)]
+    assert bpy.ops.keyrig.retime_pin_remove() == {"FINISHED"}
+    assert len(settings.pins) == 0
+    assert not bpy.ops.keyrig.retime_pin_remove.poll()
