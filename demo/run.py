@@ -2,8 +2,9 @@
 
 Installs the KeyRig built from this checkout into a private Blender user folder, then writes:
 - ``basis-functions.png``: every basis family of the shared basis module;
-- ``demo.blend``: a bouncing ball per interpolator, side by side;
-- ``interpolators.png``: each ball's height as Blender evaluates it.
+- ``demo.blend``: a bouncing ball per interpolator, side by side, and three retimed balls behind;
+- ``interpolators.png``: each ball's height as Blender evaluates it;
+- ``retiming.png``: a ball converted from 24 to 30 fps and one slowed in with pins, in real time.
 """
 
 from __future__ import annotations
@@ -27,16 +28,19 @@ def main(argv: list[str] | None = None) -> None:
 
     from basis_plot import plot_basis_functions
     from interpolators import build_balls, plot_interpolators
+    from retiming import build_retimed_balls, plot_retiming
 
     keyrig = installed.keyrig()
     print(plot_basis_functions(args.out / "basis-functions.png"))
     bpy.ops.wm.read_homefile(use_empty=True)
     balls = build_balls(keyrig)
+    retimed = build_retimed_balls(keyrig)
     bpy.context.scene.frame_end = 60
     args.out.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.save_as_mainfile(filepath=str(args.out / "demo.blend"))
     print(args.out / "demo.blend")
     print(plot_interpolators(keyrig, balls, args.out / "interpolators.png"))
+    print(plot_retiming(keyrig, retimed, args.out / "retiming.png"))
 
 
 if __name__ == "__main__":
