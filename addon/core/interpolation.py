@@ -14,8 +14,10 @@ spacing needs no special care once the slopes are right.
 
 Data flows one way: the operator reads an F-curve's keys in bulk into a `Keys` (Blender's raw DNA
 enum integers, float64 arrays), `plan()` computes the new keys without touching its input, and the
-operator writes them back as native keys.  The batched slope functions (`catmull_rom_slopes`,
-`natural_slopes`, ...) broadcast over leading axes, shape (..., n), for many curves in one call.
+operator writes them back as native keys; `plan_many()` is the same for a list of curves, with
+the slopes of curves of one key count computed as one stack.  The batched slope functions
+(`catmull_rom_slopes`, `natural_slopes`, ...) broadcast over leading axes, shape (..., n), for
+many curves in one call.
 `evaluate()` is Blender's F-curve evaluation of what this module writes, the tests' oracle.
 
 numpy only (Blender ships it); never bpy or mathutils.  The maths is float64; Blender stores
@@ -26,8 +28,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import partial
 from numbers import Real
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -496,6 +499,7 @@ def _natural(times: np.ndarray, values: np.ndarray, end: str) -> np.ndarray:
     durations, chords = _segments(times, values)
     count = times.shape[-1]
     if end == "PERIODIC":
+        _check_periodic(values, "values")
         return _periodic(durations, chords)
     if end == "NOT_A_KNOT" and count <= 3:
         return _single_polynomial(durations, chords)
@@ -545,10 +549,7 @@ def natural_slopes(times: np.ndarray, values: np.ndarray, end: str = "ZERO_SLOPE
     through 3, the line through 2) and "PERIODIC" (a cycle of period t_{n−1} − t_0, C1 and C2
     across the wrap; needs v_{n−1} = v_0 within 1e-9 of the value range)."""
     frames, numbers = _curves(times, values)
-    end = _choice(end, "end", NATURAL_ENDS)
-    if end == "PERIODIC":
-        _check_periodic(numbers, "values")
-    return _natural(frames, numbers, end)
+    return _natural(frames, numbers, _choice(end, "end", NATURAL_ENDS))
 
 
 def _pchip_end(h0: np.ndarray, h1: np.ndarray, d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
@@ -942,23 +943,41 @@ def _handle_types(slopes_in: np.ndarray, slopes_out: np.ndarray) -> np.ndarray:
     return np.where(unified, HANDLE_ALIGNED, HANDLE_FREE)
 
 
+#: What slopes per key side make of keys: (handle_left (..., n, 2), handle_right (..., n, 2),
+#: handle types (..., n)), for one curve or a stack of them.
+_Sides = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _bezier_sides(
+    times: np.ndarray,
+    values: np.ndarray,
+    slopes_in: np.ndarray,
+    slopes_out: np.ndarray,
+    weight_in: float = 1 / 3,
+    weight_out: float = 1 / 3,
+) -> _Sides:
+    """The Bézier handles for these slopes, and FREE/ALIGNED as the key's two slopes differ."""
+    left, right = _hermite_handles(times, values, slopes_in, slopes_out, weight_in, weight_out)
+    return left, right, _handle_types(slopes_in, slopes_out)
+
+
+def _write_sides(keys: Keys, mask: np.ndarray, sides: _Sides) -> None:
+    """Give the masked keys these handles and handle types, and interpolation BEZIER."""
+    left, right, types = sides
+    keys.handle_left[mask] = left[mask]
+    keys.handle_right[mask] = right[mask]
+    keys.handle_left_type[mask] = keys.handle_right_type[mask] = types[mask]
+    keys.interpolation[mask] = INTERPOLATION_BEZIER
+
+
 def _write_slopes(
     keys: Keys,
     mask: np.ndarray,
     slopes_in: np.ndarray,
     slopes_out: np.ndarray,
-    weight_in: float = 1 / 3,
-    weight_out: float = 1 / 3,
 ) -> None:
-    """Give the masked keys Bézier handles for these slopes, FREE/ALIGNED, interpolation BEZIER."""
-    times, values = keys.co[:, 0], keys.co[:, 1]
-    left, right = _hermite_handles(times, values, slopes_in, slopes_out, weight_in, weight_out)
-    keys.handle_left[mask] = left[mask]
-    keys.handle_right[mask] = right[mask]
-    types = _handle_types(slopes_in, slopes_out)[mask]
-    keys.handle_left_type[mask] = types
-    keys.handle_right_type[mask] = types
-    keys.interpolation[mask] = INTERPOLATION_BEZIER
+    """Give the masked keys Bézier handles at thirds for these slopes (as _write_sides)."""
+    _write_sides(keys, mask, _bezier_sides(keys.co[:, 0], keys.co[:, 1], slopes_in, slopes_out))
 
 
 def _separate_handles(keys: Keys, left_written: np.ndarray, right_written: np.ndarray) -> int:
@@ -1037,62 +1056,71 @@ def _lone_keys_note(keys: Keys, starts: np.ndarray, lengths: np.ndarray, mode: s
 # --- planning: the modes ----------------------------------------------------------------------
 
 
-def _plan_local(
-    keys: Keys,
-    slopes: tuple[np.ndarray, np.ndarray],
-    weights: tuple[float, float] = (1 / 3, 1 / 3),
-) -> Result:
+def _curve_sides(mode: str, times: np.ndarray, values: np.ndarray, options: Options) -> _Sides:
+    """What a cubic mode's slopes make of whole curves (..., n): one curve in plan(), a stack of
+    curves of one key count in plan_many(). A local mode (CATMULL_ROM, MONOTONE, TCB, TANGENT)
+    takes each key's slopes from its real neighbours, selected or not; NATURAL solves each curve as
+    one spline, which is _plan_natural's one run when every key is selected."""
+    weights = (1 / 3, 1 / 3)
+    if mode == "NATURAL":
+        slopes = _natural(times, values, options.natural_end)
+        sides = (slopes, slopes)
+    elif mode == "CATMULL_ROM":
+        slopes = _catmull_rom(times, values, options.tension, options.catmull_rom_end)
+        sides = (slopes, slopes)
+    elif mode == "MONOTONE":
+        slopes = _monotone(times, values)
+        sides = (slopes, slopes)
+    elif mode == "TCB":
+        sides = _tcb(times, values, options.tension, options.continuity, options.bias)
+    elif options.tangent_type != "CUSTOM":
+        sides = _tangent_kind(times, values, options.tangent_type)
+    else:
+        incoming = options.tangent_in
+        outgoing = options.tangent_out if options.broken else options.tangent_in
+        if options.tangent_unit == "ANGLE":
+            incoming, outgoing = math.tan(math.radians(incoming)), math.tan(math.radians(outgoing))
+        sides = (np.full(times.shape, incoming), np.full(times.shape, outgoing))
+        weights = (options.weight_in, options.weight_out)
+    return _bezier_sides(times, values, *sides, *weights)
+
+
+def _sides_result(keys: Keys, sides: _Sides, written: np.ndarray, notes: list[str]) -> Result:
+    """A cubic mode's keys once its sides are known, however they were computed: the written keys
+    take them, then handles that would overlap a neighbour's are shortened."""
     out = keys.copy()
-    mask = keys.select
-    _write_slopes(out, mask, *slopes, *weights)
-    shortened = _separate_handles(out, mask, mask)
-    return Result(out, int(mask.sum()), 0, _shortened_note(shortened))
+    _write_sides(out, written, sides)
+    shortened = _separate_handles(out, written, written)
+    return Result(out, int(written.sum()), 0, notes + _shortened_note(shortened))
 
 
-def _plan_catmull_rom(keys: Keys, options: Options) -> Result:
-    slopes = _catmull_rom(keys.co[:, 0], keys.co[:, 1], options.tension, options.catmull_rom_end)
-    return _plan_local(keys, (slopes, slopes))
+def _local_result(keys: Keys, sides: _Sides) -> Result:
+    return _sides_result(keys, sides, keys.select, [])
 
 
-def _plan_monotone(keys: Keys, options: Options) -> Result:
-    slopes = _monotone(keys.co[:, 0], keys.co[:, 1])
-    return _plan_local(keys, (slopes, slopes))
+def _natural_result(keys: Keys, sides: _Sides) -> Result:
+    """NATURAL writes the runs of 2 or more selected keys; a lone selected key stays as it is."""
+    starts, lengths = _runs(keys.select)
+    solved = np.zeros(len(keys.co), dtype=bool)
+    # The selected keys, in order, are the runs' keys, run after run.
+    solved[keys.select] = np.repeat(lengths >= 2, lengths)
+    return _sides_result(keys, sides, solved, _lone_keys_note(keys, starts, lengths, "NATURAL"))
 
 
-def _plan_tcb(keys: Keys, options: Options) -> Result:
-    slopes = _tcb(keys.co[:, 0], keys.co[:, 1], options.tension, options.continuity, options.bias)
-    return _plan_local(keys, slopes)
-
-
-def _plan_tangent(keys: Keys, options: Options) -> Result:
-    if options.tangent_type != "CUSTOM":
-        return _plan_local(keys, _tangent_kind(keys.co[:, 0], keys.co[:, 1], options.tangent_type))
-    incoming = options.tangent_in
-    outgoing = options.tangent_out if options.broken else options.tangent_in
-    if options.tangent_unit == "ANGLE":
-        incoming, outgoing = math.tan(math.radians(incoming)), math.tan(math.radians(outgoing))
-    count = len(keys.co)
-    slopes = (np.full(count, incoming), np.full(count, outgoing))
-    return _plan_local(keys, slopes, (options.weight_in, options.weight_out))
+def _plan_local(mode: str, keys: Keys, options: Options) -> Result:
+    return _local_result(keys, _curve_sides(mode, keys.co[:, 0], keys.co[:, 1], options))
 
 
 def _plan_natural(keys: Keys, options: Options) -> Result:
     times, values = keys.co[:, 0], keys.co[:, 1]
     starts, lengths = _runs(keys.select)
     slopes = np.zeros(len(times))
-    solved = np.zeros(len(times), dtype=bool)
     # Runs of one length solve as one batch: a loop over distinct lengths, whose sum is at most n.
     for length in np.unique(lengths[lengths >= 2]):
         index = starts[lengths == length][:, None] + np.arange(length)
-        if options.natural_end == "PERIODIC":
-            _check_periodic(values[index], "values")
         slopes[index] = _natural(times[index], values[index], options.natural_end)
-        solved[index] = True
-    out = keys.copy()
-    _write_slopes(out, solved, slopes, slopes)
-    shortened = _separate_handles(out, solved, solved)
-    notes = _lone_keys_note(keys, starts, lengths, "NATURAL") + _shortened_note(shortened)
-    return Result(out, int(solved.sum()), 0, notes)
+    # The handles use the real neighbouring segments, so they are made on the whole curve.
+    return _natural_result(keys, _bezier_sides(times, values, slopes, slopes))
 
 
 def _plan_bspline(keys: Keys, options: Options) -> Result:
@@ -1269,15 +1297,15 @@ def _plan_ease(keys: Keys, options: Options) -> Result:
 
 
 _PLANNERS: dict[str, Callable[[Keys, Options], Result]] = {
-    "CATMULL_ROM": _plan_catmull_rom,
+    "CATMULL_ROM": partial(_plan_local, "CATMULL_ROM"),
     "NATURAL": _plan_natural,
-    "MONOTONE": _plan_monotone,
-    "TCB": _plan_tcb,
+    "MONOTONE": partial(_plan_local, "MONOTONE"),
+    "TCB": partial(_plan_local, "TCB"),
     "BSPLINE": _plan_bspline,
     "LINEAR": _plan_linear,
     "STEPPED": _plan_stepped,
     "EASE": _plan_ease,
-    "TANGENT": _plan_tangent,
+    "TANGENT": partial(_plan_local, "TANGENT"),
 }
 
 
@@ -1296,11 +1324,111 @@ def plan(mode: str, keys: Keys, options: Options | None = None) -> Result:
     handles Blender would recompute, and never handles overlapping in time. ValueError, naming the
     argument, for bad keys (fewer than 2, non-finite, frames not strictly increasing), an unknown
     mode, or PERIODIC runs whose end values differ."""
+    options = _checked_options(mode, options)
+    return _plan_checked(mode, _checked(keys), options)
+
+
+def _checked_options(mode: str, options: Options | None) -> Options:
+    """plan()'s checks before the keys': the mode, then the options (the defaults for None)."""
     _choice(mode, "mode", MODES)
     options = Options() if options is None else options
     if not isinstance(options, Options):
         raise ValueError(f"options must be an Options, got {type(options).__name__}")
-    keys = _checked(keys)
+    return options
+
+
+def _plan_checked(mode: str, keys: Keys, options: Options) -> Result:
+    """plan() of keys that _checked has validated."""
     if not keys.select.any():
         return Result(keys, 0, 0, ["no keys selected: nothing to change"])
     return _PLANNERS[mode](keys, options)
+
+
+#: The modes whose slopes come from each key's real neighbours, selected or not (_curve_sides).
+_LOCAL_MODES = ("CATMULL_ROM", "MONOTONE", "TCB", "TANGENT")
+
+#: Keys per stack, about. A local mode's stack is small enough to stay in cache while its curves'
+#: keys are written from it (at 1000 keys a curve 16 times larger stacks ran 15% slower); NATURAL's
+#: stacks are large, as its sweep makes numpy calls per key, and never below _NATURAL_STACK_CURVES
+#: curves.
+_LOCAL_STACK_KEYS = 1 << 13
+_NATURAL_STACK_KEYS = 1 << 17
+
+#: Local-mode curves with more keys are planned one by one: one curve's numpy calls are then long
+#: enough that stacking saves less than its extra memory traffic costs (CATMULL_ROM against the
+#: loop: 1.6x as fast at 50 keys a curve, 1.06x at 1000, 0.9x at 3000).
+_LOCAL_STACK_LENGTH = 1024
+
+#: NATURAL stacks of fewer curves are planned curve by curve: the stacked Thomas sweep makes numpy
+#: calls per key, a few microseconds whatever the stack's size, where one curve's sweep in Python
+#: floats takes half a microsecond a key (_solve_tridiagonal): stacks pay off from some 16 curves.
+_NATURAL_STACK_CURVES = 16
+
+
+def _stackable(mode: str, keys: Keys) -> bool:
+    """Whether plan_many stacks these keys, taking their sides from _curve_sides on the whole
+    curve: for NATURAL when every key is selected (one run), for a local mode when any is."""
+    if mode == "NATURAL":
+        return bool(keys.select.all())
+    short = len(keys.co) <= _LOCAL_STACK_LENGTH
+    return mode in _LOCAL_MODES and short and bool(keys.select.any())
+
+
+def _plan_stacked(mode: str, checked: list[Keys], options: Options) -> list[Result]:
+    """_plan_checked of every curve, with the sides of the stackable curves computed a stack of
+    curves of one key count at a time."""
+    stacks: dict[int, list[int]] = {}
+    for index, keys in enumerate(checked):
+        if _stackable(mode, keys):
+            stacks.setdefault(len(keys.co), []).append(index)
+    if mode == "NATURAL":
+        finish, least, size = _natural_result, _NATURAL_STACK_CURVES, _NATURAL_STACK_KEYS
+    else:
+        finish, least, size = _local_result, 1, _LOCAL_STACK_KEYS
+    results: dict[int, Result] = {}
+    for count, members in stacks.items():
+        if len(members) < least:
+            continue
+        rows = max(least, size // count)
+        for chunk in np.array_split(np.array(members), max(1, len(members) // rows)):
+            co = np.stack([checked[index].co for index in chunk])
+            sides = _curve_sides(mode, co[..., 0], co[..., 1], options)
+            for row, index in enumerate(chunk.tolist()):
+                results[index] = finish(checked[index], tuple(part[row] for part in sides))
+    return [
+        results[index] if index in results else _plan_checked(mode, keys, options)
+        for index, keys in enumerate(checked)
+    ]
+
+
+def plan_many(mode: str, keys_list: Sequence[Keys], options: Options | None = None) -> list[Result]:
+    """[plan(mode, keys, options) for keys in keys_list], bit for bit, and failing as that loop
+    does: the ValueError of the first bad curve in list order, whether its keys are bad or its
+    planning fails (PERIODIC end values, STEPPED NEXT keys too close); an empty list is [] whatever
+    the mode. The slopes and handles of many curves are computed at once, curves of one key count
+    stacked, shape (curves, n): in the local modes (CATMULL_ROM, MONOTONE, TCB, TANGENT) every
+    curve of up to 1024 keys with any selected, in NATURAL every fully selected curve (stacks of
+    16 or more); the rest, and every curve of the other modes, are planned one by one. Each curve's
+    keys are then written exactly as plan() writes them, by the same code."""
+    curves = list(keys_list)
+    if not curves:
+        return []
+    options = _checked_options(mode, options)
+    checked: list[Keys] = []
+    failure = None
+    for keys in curves:
+        try:
+            checked.append(_checked(keys))
+        except ValueError as error:
+            failure = error
+            break
+    try:
+        results = _plan_stacked(mode, checked, options)
+    except ValueError:
+        # A stack fails at its own first bad curve, which need not be the list's first: one by
+        # one, the first bad curve fails first, as in the loop.
+        results = [_plan_checked(mode, keys, options) for keys in checked]
+    if failure is not None:
+        # The loop plans the curves before a bad one first, so their own failures come first.
+        raise failure
+    return results

@@ -1029,6 +1029,158 @@ def test_plan_without_options_uses_the_defaults():
     assert np.array_equal(default.handle_right, explicit.handle_right)
 
 
+# --- many curves at once -------------------------------------------------------------------------
+
+
+def mixed_curves(seed=0):
+    """A list as the operator might pass it, shuffled: 17 fully selected curves of 9 keys and 16 of
+    3 (enough to stack even for NATURAL), 2 of 12, one each of 5, 2 and 1500 keys (too long for
+    the local modes to stack), one partially selected 9-key curve and one with nothing selected.
+    Every curve's runs of selected keys end on the value they start with, so PERIODIC can solve
+    them all."""
+    lengths = [9] * 17 + [3] * 16 + [12, 12, 5, 2, 1500]
+    curves = [varied_keys(seed=seed + index, count=count) for index, count in enumerate(lengths)]
+    for keys in curves:
+        keys.co[-1, 1] = keys.co[0, 1]
+    partial = varied_keys(seed=seed + 100, count=9)
+    partial.select = np.array([1, 1, 1, 0, 1, 1, 0, 1, 0], dtype=bool)
+    partial.co[2, 1], partial.co[5, 1] = partial.co[0, 1], partial.co[4, 1]
+    unselected = varied_keys(seed=seed + 101, count=6)
+    unselected.select[:] = False
+    curves += [partial, unselected]
+    order = np.random.default_rng(seed).permutation(len(curves))
+    return [curves[index] for index in order]
+
+
+def assert_same_results(actual, expected):
+    """Bit for bit: every Keys field's dtype, shape and bytes, and the counts and notes."""
+    assert len(actual) == len(expected)
+    for new, old in zip(actual, expected):
+        assert (new.changed_keys, new.added_keys) == (old.changed_keys, old.added_keys)
+        assert new.notes == old.notes
+        for name in ip._KEY_FIELDS:
+            a, b = getattr(new.keys, name), getattr(old.keys, name)
+            assert a.dtype == b.dtype and np.array_equal(a, b), name
+            assert a.tobytes() == b.tobytes(), name
+
+
+MANY_CASES = MODE_CASES + [("NATURAL", ip.Options(natural_end="PERIODIC"))]
+
+
+@pytest.mark.parametrize(("mode", "options"), MANY_CASES, ids=MODE_IDS + ["NATURAL-PERIODIC"])
+@pytest.mark.parametrize("stacking", ["default", "every-stack-size"])
+def test_plan_many_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
+    if stacking == "every-stack-size":
+        # Stacks of any size, split into chunks: the results must not depend on how curves stack.
+        monkeypatch.setattr(ip, "_NATURAL_STACK_CURVES", 1)
+        monkeypatch.setattr(ip, "_LOCAL_STACK_KEYS", 40)
+        monkeypatch.setattr(ip, "_NATURAL_STACK_KEYS", 40)
+    for seed in (0, 1):
+        curves = mixed_curves(seed)
+        pristine = [keys.copy() for keys in curves]
+        expected = [ip.plan(mode, keys, options) for keys in curves]
+        assert_same_results(ip.plan_many(mode, curves, options), expected)
+        for before, after in zip(pristine, curves):
+            assert_unchanged(before, after, slice(None), slice(None))  # the inputs are untouched
+
+
+def test_plan_many_of_nothing_and_without_options():
+    assert ip.plan_many("NATURAL", []) == []
+    # As the loop it stands for: no curve, no plan() call, no complaint about the mode.
+    assert ip.plan_many("HERMITE", []) == []
+    curves = mixed_curves(2)
+    expected = [ip.plan("NATURAL", keys) for keys in curves]
+    assert_same_results(ip.plan_many("NATURAL", tuple(curves)), expected)
+
+
+def duplicate_frames(keys):
+    keys.co[1, 0] = keys.co[0, 0]
+
+
+def non_finite_value(keys):
+    keys.co[1, 1] = math.nan
+
+
+def open_ends(keys):
+    keys.co[-1, 1] = keys.co[0, 1] + 1.0
+
+
+def open_first_run(keys):
+    keys.co[2, 1] = keys.co[0, 1] + 1.0
+
+
+def hold_too_close(keys):
+    keys.co[1, 0] = keys.co[0, 0] + 0.02
+
+
+def not_keys(keys):
+    keys.co = keys.co[:, :1]
+
+
+PERIODIC = ip.Options(natural_end="PERIODIC")
+
+#: (mode, options, {place: damage}); places in mixed_curves(0), by role: "first", "last", the
+#: partially selected curve ("partial", planned alone) and the fully selected 9-key curves, which
+#: stack, just before and just after it ("stacked_before", "stacked_after").
+BAD_LISTS = {
+    "bad keys": ("CATMULL_ROM", ip.Options(), {"stacked_before": duplicate_frames}),
+    "first of two bad keys": (
+        "NATURAL", ip.Options(), {"first": non_finite_value, "stacked_after": duplicate_frames}
+    ),
+    "malformed keys": ("TCB", ip.Options(), {"partial": not_keys, "last": non_finite_value}),
+    "stacked periodic first": (
+        "NATURAL", PERIODIC, {"stacked_before": open_ends, "partial": open_first_run}
+    ),
+    "unstacked periodic first": (
+        "NATURAL", PERIODIC, {"partial": open_first_run, "stacked_after": open_ends}
+    ),
+    "periodic before bad keys": (
+        "NATURAL", PERIODIC, {"stacked_before": open_ends, "last": not_keys}
+    ),
+    "bad keys before periodic": (
+        "NATURAL", PERIODIC, {"first": not_keys, "stacked_after": open_ends}
+    ),
+    "stepped next": (
+        "STEPPED", ip.Options(step="NEXT"), {"stacked_before": hold_too_close, "last": not_keys}
+    ),
+}
+
+
+@pytest.mark.parametrize("case", BAD_LISTS)
+def test_plan_many_fails_as_the_loop_at_the_first_bad_curve(case):
+    mode, options, damages = BAD_LISTS[case]
+    curves = mixed_curves(0)
+    full_nines = [i for i, keys in enumerate(curves) if len(keys.co) == 9 and keys.select.all()]
+    partial = next(i for i, keys in enumerate(curves) if 0 < keys.select.sum() < len(keys.co))
+    places = {
+        "first": 0,
+        "last": len(curves) - 1,
+        "partial": partial,
+        "stacked_before": max(i for i in full_nines if i < partial),
+        "stacked_after": min(i for i in full_nines if i > partial),
+    }
+    assert len(set(places.values())) == len(places)
+    for place, damage in damages.items():
+        damage(curves[places[place]])
+    # Each damaged curve fails on its own, each differently: the message tells which one failed.
+    messages = []
+    for place in damages:
+        with pytest.raises(ValueError) as alone:
+            ip.plan(mode, curves[places[place]], options)
+        messages.append(str(alone.value))
+    assert len(set(messages)) == len(messages)
+    with pytest.raises(ValueError) as expected:
+        [ip.plan(mode, keys, options) for keys in curves]
+    with pytest.raises(ValueError) as actual:
+        ip.plan_many(mode, curves, options)
+    first = min(damages, key=places.get)
+    assert str(actual.value) == str(expected.value) == messages[list(damages).index(first)]
+    with rejects("mode must be one of CATMULL_ROM"):
+        ip.plan_many("HERMITE", curves, options)
+    with rejects("options must be an Options"):
+        ip.plan_many(mode, curves, {"natural_end": "PERIODIC"})
+
+
 # --- bad input ------------------------------------------------------------------------------------
 
 
