@@ -223,7 +223,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
         # Plan every curve before writing any: one bad curve cancels the whole operation.
-        plans = []
+        targets = []
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
                 curves.skip("with modifiers (their keys are not what plays back)")
@@ -236,17 +236,20 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
             if len(keys.co) < 2:
                 curves.skip("with fewer than 2 keys")
                 continue
-            first_frame = float(keys.co[keys.select][0, 0])
-            try:
-                result = None if stepping else interpolation.plan(self.mode, keys, options)
-            except ValueError as error:
-                self.report({"ERROR"}, f"{anim_data.curve_label(fcurve)}: {error}; nothing was changed")
-                return {"CANCELLED"}
-            plans.append((fcurve, result, keys, first_frame))
+            targets.append((fcurve, keys))
         summary = curves.skipped_text()
-        if not plans:
+        if not targets:
             self.report({"ERROR"}, "No keys to interpolate" + (f" ({summary})" if summary else ""))
             return {"CANCELLED"}
+        try:
+            results = [None] * len(targets) if stepping else self._plan(targets, options)
+        except ValueError as error:
+            self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        plans = [
+            (fcurve, result, keys, float(keys.co[keys.select][0, 0]))
+            for (fcurve, keys), result in zip(targets, results)
+        ]
         for fcurve, result, before, first_frame in plans:
             if result is not None:
                 anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
@@ -255,6 +258,19 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
         anim_data.tag_changed({plan[0].id_data for plan in plans})
         self.report({"INFO"}, self._summary([plan[1] for plan in plans], summary))
         return {"FINISHED"}
+
+    def _plan(self, targets: list, options: interpolation.Options) -> list[interpolation.Result]:
+        """Every curve's new keys, solved in batches (plan_many); a ValueError names the F-curve."""
+        try:
+            return interpolation.plan_many(self.mode, [keys for _, keys in targets], options)
+        except ValueError:
+            # plan_many raises what plan() raises for the first bad curve: find that curve by name.
+            for fcurve, keys in targets:
+                try:
+                    interpolation.plan(self.mode, keys, options)
+                except ValueError as error:
+                    raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
+            raise
 
     def _summary(self, results: list, skipped: str) -> str:
         """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve"."""
