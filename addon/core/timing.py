@@ -231,6 +231,13 @@ class TimeMap(abc.ABC):
         retiming by it undoes retiming by f."""
         return _InverseMap(self)
 
+    def pieces(self) -> tuple[np.ndarray, int] | None:
+        """``(breakpoints, degree)``: f is one polynomial of at most that degree between consecutive
+        breakpoints (and beyond the outer ones), or None when no such structure is known. An
+        affine map is ``([], 1)``; max_deviation uses it to sample only key segments that a
+        retime cannot reproduce exactly."""
+        return None
+
     def _sides(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f′ from the left, f′ from the right) on validated frames; C1 maps compute it once."""
         return self._derivative(frames, True), self._derivative(frames, False)
@@ -277,6 +284,9 @@ class AffineMap(TimeMap):
     move 25 % slower, 0.8 makes it 20 % faster), then shift by `offset`; f′ = factor on both sides
     and f⁻¹(t′) = pivot + (t′ − pivot − offset)/factor. factor is finite and > 0 (time reversal
     is not a retime), pivot and offset finite; ValueError naming the argument otherwise."""
+
+    def pieces(self) -> tuple[np.ndarray, int]:
+        return np.empty(0), 1
 
     def __init__(self, factor: float, pivot: float = 0.0, offset: float = 0.0) -> None:
         self.factor = _positive(factor, "factor")
@@ -367,6 +377,9 @@ class PinMap(TimeMap):
     average speed at ease → 1); ease 0 is plain monotone. f′ is the Hermite derivative (the same
     from both sides) and f⁻¹ solves f(t) = t′ by safeguarded Newton (bisection fallback) to 1e-12
     frames."""
+
+    def pieces(self) -> tuple[np.ndarray, int]:
+        return self._olds, 1 if len(self._olds) == 1 else 3
 
     def __init__(self, pins: Sequence[tuple[float, float]], ease: float = 0.0) -> None:
         array = _pins(pins)
@@ -470,6 +483,9 @@ class _PiecewiseLinearMap(TimeMap):
 
     def __init__(self, olds: np.ndarray, news: np.ndarray, slopes: np.ndarray) -> None:
         self._olds, self._news, self._slopes = olds, news, slopes
+
+    def pieces(self) -> tuple[np.ndarray, int]:
+        return self._olds, 1
 
     def _map(self, frames: np.ndarray) -> np.ndarray:
         piece = np.searchsorted(self._olds, frames, side="right")
@@ -777,7 +793,15 @@ def max_deviation(
         if len(curve.co) < 2:
             raise ValueError(f"{name}: need at least 2 keys, got {len(curve.co)}")
     key_frames = after.co[:, 0]
-    grid = np.linspace(key_frames[0], key_frames[-1], int(samples))
+    inexact = _inexact_segments(before, time_map)
+    if inexact.all():
+        grid = np.linspace(key_frames[0], key_frames[-1], int(samples))
+    else:
+        # Spread the samples over the segments a retime cannot reproduce exactly; the others
+        # are checked at their keys only.
+        starts, ends = time_map(before.co[:-1, 0][inexact]), time_map(before.co[1:, 0][inexact])
+        per_segment = max(16, int(samples) // max(1, len(starts)))
+        grid = np.linspace(starts, ends, per_segment, axis=-1).ravel()
     landmarks = np.sort(np.concatenate([key_frames, time_map(before.co[:, 0])]))
     index = np.clip(np.searchsorted(landmarks, grid), 1, len(landmarks) - 1)
     nearest = np.minimum(np.abs(grid - landmarks[index - 1]), np.abs(landmarks[index] - grid))
@@ -786,6 +810,33 @@ def max_deviation(
         before, time_map.inverse(frames)
     )
     return float(np.max(np.abs(difference)))
+
+
+def _inexact_segments(keys: interpolation.Keys, time_map: TimeMap) -> np.ndarray:
+    """Which key segments a retime by ``time_map`` may not reproduce exactly.
+
+    Retiming writes each Bézier segment's frames as the cubic Hermite interpolant of f at its two
+    keys (key frames through f, handle offsets scaled by f′). That is f itself when f is affine on
+    the segment, and also when f is one cubic there and the segment's frame runs linearly in its
+    Bézier parameter (handles at thirds, the Hermite case). Constant segments are always exact;
+    other interpolations (linear, easing) only where f is affine."""
+    frames = keys.co[:, 0]
+    pieces = time_map.pieces()
+    if pieces is None:
+        return np.ones(len(frames) - 1, dtype=bool)
+    breakpoints, degree = pieces
+    start, end = frames[:-1], frames[1:]
+    inside = np.searchsorted(breakpoints, end, side="left") > np.searchsorted(breakpoints, start, side="right")
+    duration = end - start
+    # Keys come back from Blender in float32: "at thirds" allows that rounding at these frames.
+    slack = 1e-6 * duration + 4 * np.finfo(np.float32).eps * np.maximum(np.abs(start), np.abs(end))
+    thirds = (np.abs(keys.handle_right[:-1, 0] - (start + duration / 3)) <= slack) & (
+        np.abs(keys.handle_left[1:, 0] - (end - duration / 3)) <= slack
+    )
+    interpolation_kind = keys.interpolation[:-1]
+    cubic_exact = (degree <= 3) & (interpolation_kind == interpolation.INTERPOLATION_BEZIER) & thirds
+    exact = (interpolation_kind == interpolation.INTERPOLATION_CONSTANT) | (~inside & ((degree == 1) | cubic_exact))
+    return ~exact
 
 
 def retimed_range(start: float, end: float, time_map: TimeMap) -> tuple[float, float]:

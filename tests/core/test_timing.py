@@ -724,3 +724,23 @@ def test_retimed_range_and_loose_frames():
         timing.retimed_range(math.nan, 5, fps)
     with pytest.raises(ValueError, match="time_map"):
         timing.retime_frames([1.0], 1.25)
+
+
+def test_max_deviation_samples_only_where_a_retime_can_deviate() -> None:
+    # Math to illustrate: a retimed Bézier segment's frames are the Hermite interpolant of f at its
+    # keys, which is f itself where f is one cubic and the handles sit at thirds. So only segments
+    # with a pin strictly inside deviate, and a dense brute-force check must agree with the targeted one.
+    frames = np.array([1.0, 4.0, 5.5, 11.0, 12.0, 20.0, 26.0])
+    values = np.array([0.0, 3.0, 2.5, -1.0, 0.5, 2.0, 0.0])
+    before = interpolation.plan("CATMULL_ROM", interpolation.Keys.from_points(frames, values)).keys
+    for pins in (((1.0, 1.0), (8.0, 12.0), (26.0, 28.0)), ((1.0, 1.0), (11.0, 15.0), (26.0, 28.0))):
+        time_map = timing.PinMap(pins)
+        after = timing.retime_keys(before, time_map)
+        dense = np.linspace(after.co[0, 0], after.co[-1, 0], 200_001)
+        # Away from the keys, where evaluate() returns a key's own value within KEY_SNAP of it.
+        dense = dense[np.min(np.abs(dense[:, None] - after.co[None, :, 0]), axis=1) > 1e-3]
+        brute = np.max(np.abs(interpolation.evaluate(after, dense)
+                              - interpolation.evaluate(before, time_map.inverse(dense))))
+        assert timing.max_deviation(before, after, time_map) == pytest.approx(brute, rel=1e-3, abs=1e-9)
+    # The second set of pins sits on keys: every segment lies on one cubic of f, so it is exact.
+    assert brute < 1e-9
