@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
-from bpy.props import CollectionProperty, EnumProperty, FloatProperty, StringProperty
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, StringProperty
 
 from . import anim_data
 from .core import timing
@@ -52,6 +52,9 @@ class RetimeProperties:
                             description="What to do with keys that land between frames")
     exclude: StringProperty(name="Exclude", default="",
                             description="Whole Scene only: names of objects to leave alone, comma-separated")
+    measure: BoolProperty(name="Measure Deviation", default=True,
+                          description="Report how far the retimed keys stray from the exact retimed motion, "
+                          "sampled (turn off to save time on very large scenes)")
 
 
 @dataclass
@@ -98,7 +101,7 @@ class _RetimeOperator(RetimeProperties):
                 raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
             if collisions == "KEEP_SUBFRAME":
                 work.kept_subframe += snapped.kept_subframe
-            if whole_curves:
+            if whole_curves and self.measure:
                 # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
                 work.deviation = max(work.deviation, timing.max_deviation(before, snapped.keys, time_map))
             work.curves.append((fcurve, before, snapped.keys))
@@ -135,7 +138,7 @@ class _RetimeOperator(RetimeProperties):
     def _summary(self, work: _Work, skipped: str) -> str:
         keys = sum(len(before.co) for _, before, _ in work.curves)
         message = f"Retimed {keys} keys on {len(work.curves)} F-curve{'s' if len(work.curves) != 1 else ''}"
-        if work.whole_curves:
+        if work.whole_curves and self.measure:
             message += f", max deviation {work.deviation:.3g}"
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"

@@ -41,9 +41,10 @@ def run() -> None:
     inverse = tuple(dict(pin, old=pin["new"], new=pin["old"]) for pin in PINS)
     state = {"forward": True}
 
-    def retime() -> None:
-        bpy.ops.keyrig.retime_pins(pins=list(PINS if state["forward"] else inverse), scope="OBJECTS")
+    def retime(measure: bool) -> None:
+        bpy.ops.keyrig.retime_pins(pins=list(PINS if state["forward"] else inverse), scope="OBJECTS", measure=measure)
         state["forward"] = not state["forward"]
 
-    seconds = median_seconds(retime, repeat=5)
-    print_ratio("keyrig.retime_pins", seconds, "floor", floor)
+    for measure in (True, False):
+        seconds = median_seconds(lambda: retime(measure), repeat=5)
+        print_ratio(f"keyrig.retime_pins(measure={measure})", seconds, "floor", floor)
