@@ -121,15 +121,4 @@ def _panel_classes() -> tuple[type, ...]:
 CLASSES = (KEYRIG_PG_interpolation, *_panel_classes())
 
 
-def register() -> None:
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-    bpy.types.Scene.keyrig_interpolation = bpy.props.PointerProperty(
-        type=KEYRIG_PG_interpolation, name="KeyRig Interpolation", override={"LIBRARY_OVERRIDABLE"}
-    )
-
-
-def unregister() -> None:
-    del bpy.types.Scene.keyrig_interpolation
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_interpolation", KEYRIG_PG_interpolation, "KeyRig Interpolation")

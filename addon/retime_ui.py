@@ -197,15 +197,4 @@ CLASSES = (KEYRIG_PG_retime, KEYRIG_UL_retime_pins, KEYRIG_OT_retime_pin_add, KE
            *_panel_classes())
 
 
-def register() -> None:
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-    bpy.types.Scene.keyrig_retime = bpy.props.PointerProperty(
-        type=KEYRIG_PG_retime, name="KeyRig Retime", override={"LIBRARY_OVERRIDABLE"}
-    )
-
-
-def unregister() -> None:
-    del bpy.types.Scene.keyrig_retime
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_retime", KEYRIG_PG_retime, "KeyRig Retime")

@@ -48,3 +48,20 @@ class KEYRIG_PT_view_3d(_KeyRigPanel, bpy.types.Panel):
 
 CLASSES = (KEYRIG_PT_graph_editor, KEYRIG_PT_dope_sheet, KEYRIG_PT_view_3d)
 register, unregister = bpy.utils.register_classes_factory(CLASSES)
+
+
+def panel_module_registrar(classes: tuple[type, ...], settings: str, settings_type: type, label: str):
+    """register()/unregister() for a panel module: its classes in order, and the scene settings
+    ``Scene.<settings>`` its panels edit (library-overridable, as artists' per-shot settings are)."""
+    register_classes, unregister_classes = bpy.utils.register_classes_factory(classes)
+
+    def register_module() -> None:
+        register_classes()
+        setattr(bpy.types.Scene, settings, bpy.props.PointerProperty(
+            type=settings_type, name=label, override={"LIBRARY_OVERRIDABLE"}))
+
+    def unregister_module() -> None:
+        delattr(bpy.types.Scene, settings)
+        unregister_classes()
+
+    return register_module, unregister_module

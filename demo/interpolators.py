@@ -31,22 +31,26 @@ BALLS = (
 )
 
 
+def interpolated_ball(keyrig: ModuleType, name: str, location: tuple[float, float], **options) -> bpy.types.Object:
+    """A ball at ``location`` (x, y) with the bounce keyed on its height and interpolated with
+    keyrig.interpolate(**options); it is left the only selected object."""
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(*location, 0.0))
+    ball = bpy.context.active_object
+    ball.name = name
+    keyrig.anim_data.insert_keys(ball, "location", 2, FRAMES, HEIGHTS)
+    for other in bpy.context.selected_objects:
+        other.select_set(False)
+    ball.select_set(True)
+    result = bpy.ops.keyrig.interpolate(scope="OBJECTS", **options)
+    if result != {"FINISHED"}:
+        raise RuntimeError(f"keyrig.interpolate({options}) returned {result}")
+    return ball
+
+
 def build_balls(keyrig: ModuleType) -> list[bpy.types.Object]:
     """One keyed ball per interpolator in the current scene, 2.5 m apart along x."""
-    balls = []
-    for index, (options, title) in enumerate(BALLS):
-        bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(2.5 * index, 0.0, 0.0))
-        ball = bpy.context.active_object
-        ball.name = title
-        keyrig.anim_data.insert_keys(ball, "location", 2, FRAMES, HEIGHTS)
-        for other in bpy.context.selected_objects:
-            other.select_set(False)
-        ball.select_set(True)
-        result = bpy.ops.keyrig.interpolate(scope="OBJECTS", **options)
-        if result != {"FINISHED"}:
-            raise RuntimeError(f"keyrig.interpolate({options}) returned {result}")
-        balls.append(ball)
-    return balls
+    return [interpolated_ball(keyrig, title, (2.5 * index, 0.0), **options)
+            for index, (options, title) in enumerate(BALLS)]
 
 
 def _height_curve(keyrig: ModuleType, ball: bpy.types.Object) -> bpy.types.FCurve:

@@ -10,7 +10,7 @@ import bpy
 import matplotlib
 import numpy as np
 
-from interpolators import FRAMES, HEIGHTS
+from interpolators import interpolated_ball
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402 (the backend must be chosen first)
@@ -20,27 +20,15 @@ SLOW_IN = ({"name": "drop", "old": 1.0, "new": 1.0}, {"name": "contact", "old": 
            {"name": "end", "old": 50.0, "new": 56.0})
 
 
-def _ball(keyrig: ModuleType, name: str, x: float) -> bpy.types.Object:
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(x, 4.0, 0.0))
-    ball = bpy.context.active_object
-    ball.name = name
-    keyrig.anim_data.insert_keys(ball, "location", 2, FRAMES, HEIGHTS)
-    for other in bpy.context.selected_objects:
-        other.select_set(False)
-    ball.select_set(True)
-    bpy.ops.keyrig.interpolate(mode="CATMULL_ROM", scope="OBJECTS")
-    return ball
-
-
 def build_retimed_balls(keyrig: ModuleType) -> dict[str, tuple[bpy.types.Object, float]]:
     """Three balls behind the interpolator row: original (24 fps), converted to 30 fps, slowed in
     with pins (24 fps); each with the frame rate its frames are meant at."""
-    original = _ball(keyrig, "Original 24 fps", 0.0)
-    converted = _ball(keyrig, "Retimed 24 → 30 fps", 2.5)
+    original = interpolated_ball(keyrig, "Original 24 fps", (0.0, 4.0), mode="CATMULL_ROM")
+    converted = interpolated_ball(keyrig, "Retimed 24 → 30 fps", (2.5, 4.0), mode="CATMULL_ROM")
     result = bpy.ops.keyrig.retime_fps(fps_from=24.0, fps_to=30.0, scope="OBJECTS")
     if result != {"FINISHED"}:
         raise RuntimeError(f"keyrig.retime_fps returned {result}")
-    slowed = _ball(keyrig, "Retimed: pin slow-in", 5.0)
+    slowed = interpolated_ball(keyrig, "Retimed: pin slow-in", (5.0, 4.0), mode="CATMULL_ROM")
     result = bpy.ops.keyrig.retime_pins(pins=list(SLOW_IN), scope="OBJECTS")
     if result != {"FINISHED"}:
         raise RuntimeError(f"keyrig.retime_pins returned {result}")

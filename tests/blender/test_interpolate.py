@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import fields
+from pathlib import Path
 
 import bpy
 import numpy as np
@@ -53,6 +54,24 @@ def key_ball(keyrig, name: str = "Ball"):
     ball.select_set(True)
     bpy.context.view_layer.objects.active = ball
     return ball
+
+
+def object_with_linked_action(keyrig, library: Path) -> bpy.types.Object:
+    """A fresh scene's selected object "User" playing an action linked from ``library`` (written
+    there first from a keyed ball)."""
+    key_ball(keyrig, "Source")
+    bpy.data.libraries.write(str(library), {bpy.data.objects["Source"].animation_data.action})
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with bpy.data.libraries.load(str(library), link=True) as (source, target):
+        target.actions = list(source.actions)
+    (linked,) = target.actions
+    user = bpy.data.objects.new("User", None)
+    bpy.context.scene.collection.objects.link(user)
+    user.animation_data_create().action = linked
+    if keyrig.anim_data.LAYERED_ACTIONS:
+        user.animation_data.action_slot = linked.slots[0]
+    user.select_set(True)
+    return user
 
 
 def curves_of(keyrig, animated) -> dict[tuple[str, int], bpy.types.FCurve]:

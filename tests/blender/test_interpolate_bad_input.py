@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import bpy
-from test_interpolate import curves_of, key_ball, snapshot
+from test_interpolate import curves_of, key_ball, object_with_linked_action, snapshot
 
 
 @pytest.fixture
@@ -140,19 +140,7 @@ def test_an_action_without_a_slot_is_reported(keyrig, scene, run, reports) -> No
 
 
 def test_linked_actions_are_skipped(keyrig, scene, run, reports, tmp_path) -> None:
-    key_ball(keyrig, "Source")
-    library = tmp_path / "library.blend"
-    bpy.data.libraries.write(str(library), {bpy.data.objects["Source"].animation_data.action})
-    bpy.ops.wm.read_homefile(use_empty=True)
-    with bpy.data.libraries.load(str(library), link=True) as (source, target):
-        target.actions = list(source.actions)
-    (linked,) = target.actions
-    user = bpy.data.objects.new("User", None)
-    bpy.context.scene.collection.objects.link(user)
-    user.animation_data_create().action = linked
-    if keyrig.anim_data.LAYERED_ACTIONS:
-        user.animation_data.action_slot = linked.slots[0]
-    user.select_set(True)
+    user = object_with_linked_action(keyrig, tmp_path / "library.blend")
     before = snapshot(keyrig, user)
     assert run(mode="CATMULL_ROM") == {"CANCELLED"}
     assert snapshot(keyrig, user) == before

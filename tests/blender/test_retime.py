@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import bpy
-from test_interpolate import FRAMES, HEIGHTS, blender_samples, curves_of, key_ball, snapshot
+from test_interpolate import FRAMES, HEIGHTS, blender_samples, curves_of, key_ball, object_with_linked_action, snapshot
 
 
 def _keys(keyrig, animated) -> dict:
@@ -243,19 +243,7 @@ def test_snapping_refuses_keys_that_would_collide(keyrig, scene, run) -> None:
 
 
 def test_linked_actions_are_not_retimed(keyrig, scene, run, tmp_path) -> None:
-    key_ball(keyrig, "Source")
-    library = tmp_path / "library.blend"
-    bpy.data.libraries.write(str(library), {bpy.data.objects["Source"].animation_data.action})
-    bpy.ops.wm.read_homefile(use_empty=True)
-    with bpy.data.libraries.load(str(library), link=True) as (source, target):
-        target.actions = list(source.actions)
-    (linked,) = target.actions
-    user = bpy.data.objects.new("User", None)
-    bpy.context.scene.collection.objects.link(user)
-    user.animation_data_create().action = linked
-    if keyrig.anim_data.LAYERED_ACTIONS:
-        user.animation_data.action_slot = linked.slots[0]
-    user.select_set(True)
+    user = object_with_linked_action(keyrig, tmp_path / "library.blend")
     before = snapshot(keyrig, user)
     result, message = run("retime_scale", factor=2.0, scope="OBJECTS")
     assert (result, message) == ({"CANCELLED"}, "No keys to retime (skipped 2 linked F-curves)")
