@@ -6,7 +6,7 @@ This file only wires modules together: each module registers and unregisters its
 import importlib
 
 from . import anim_data, interpolate, interpolate_ui, retime, retime_ui, sidebar
-from .core import basis, interpolation, joins, timing
+from .core import basis, checks, interpolation, joins, timing
 
 if "_RELOAD_ORDER" in locals():
     # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must re-run the
@@ -14,7 +14,7 @@ if "_RELOAD_ORDER" in locals():
     for _module in _RELOAD_ORDER:  # noqa: F821 (set by the previous run of this file)
         importlib.reload(_module)
 
-_RELOAD_ORDER = (basis, interpolation, joins, timing, anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui)
+_RELOAD_ORDER = (basis, checks, interpolation, joins, timing, anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui)
 # Registered in this order (panels after their parents), unregistered in reverse.
 _MODULES = (sidebar, interpolate, interpolate_ui, retime, retime_ui)
 

@@ -36,7 +36,7 @@ from numbers import Integral, Real
 import numpy as np
 import numpy.typing as npt
 
-from . import basis
+from . import basis, checks
 
 Array = npt.NDArray[np.float64]
 
@@ -95,12 +95,6 @@ def _points(points: npt.ArrayLike) -> Array:
 def _lattice(value: object) -> Lattice:
     if not isinstance(value, Lattice):
         raise ValueError(f"lattice must be an ffd.Lattice, got {type(value).__name__}")
-    return value
-
-
-def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
     return value
 
 
@@ -168,7 +162,7 @@ class Lattice:
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "axes", axes)
         object.__setattr__(self, "degrees", _degrees(self.degrees))
-        object.__setattr__(self, "basis", _choice(self.basis, "basis", BASES))
+        object.__setattr__(self, "basis", checks.choice(self.basis, "basis", BASES))
         object.__setattr__(self, "_dual", dual)
 
     @property
@@ -250,7 +244,7 @@ def basis_functions(basis: str, degree: int, s: npt.ArrayLike) -> Array:
     points and clamped knots both lose it); below four points, where no cubic segment fits, it is
     Bernstein, the clamped spline of that lower degree. LINEAR and BSPLINE are defined on [0, 1]
     and clamp s there."""
-    name = _choice(basis, "basis", BASES)
+    name = checks.choice(basis, "basis", BASES)
     l = _integer(degree, "degree", 0, MAX_DEGREE)
     return _weights(name, l, _array(s, "s", (None,))).T
 
@@ -324,7 +318,7 @@ def deform(
     Blender's Lattice holds its boundary value); "EXTRAPOLATE" continues the Bernstein polynomials
     beyond the box and is CLAMP for the other bases. Points on the faces deform like any other.
     No points give an empty (0, 3) array; a result that overflows is refused."""
-    policy = _choice(outside, "outside", OUTSIDE_POLICIES)
+    policy = checks.choice(outside, "outside", OUTSIDE_POLICIES)
     displacement = _grid(_lattice(lattice), control_points)
     positions = _points(points)
     extrapolate = policy == "EXTRAPOLATE" and lattice.basis == "BERNSTEIN"

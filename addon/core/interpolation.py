@@ -29,12 +29,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import partial
-from numbers import Real
 from typing import Callable, Sequence
 
 import numpy as np
 
-from . import basis
+from . import basis, checks
 
 # --- Blender's raw DNA enum integers (what foreach_get/foreach_set exchange) -----------------
 
@@ -210,22 +209,22 @@ class Options:
 
     def __post_init__(self) -> None:
         for name in ("tension", "continuity", "bias"):
-            _number(getattr(self, name), name, -1.0, 1.0)
-        _number(self.strength, "strength", 0.0, 1.0)
-        _number(self.weight_in, "weight_in", 0.0, 1.0, open_low=True)
-        _number(self.weight_out, "weight_out", 0.0, 1.0, open_low=True)
-        _choice(self.catmull_rom_end, "catmull_rom_end", CATMULL_ROM_ENDS)
-        _choice(self.natural_end, "natural_end", NATURAL_ENDS)
-        _choice(self.ease, "ease", EASES)
-        _choice(self.ease_shape, "ease_shape", EASE_SHAPES)
-        _choice(self.step, "step", STEPS)
-        _choice(self.tangent_type, "tangent_type", TANGENT_TYPES)
-        _choice(self.tangent_unit, "tangent_unit", TANGENT_UNITS)
+            checks.in_range(getattr(self, name), name, -1.0, 1.0)
+        checks.in_range(self.strength, "strength", 0.0, 1.0)
+        checks.in_range(self.weight_in, "weight_in", 0.0, 1.0, open_low=True)
+        checks.in_range(self.weight_out, "weight_out", 0.0, 1.0, open_low=True)
+        checks.choice(self.catmull_rom_end, "catmull_rom_end", CATMULL_ROM_ENDS)
+        checks.choice(self.natural_end, "natural_end", NATURAL_ENDS)
+        checks.choice(self.ease, "ease", EASES)
+        checks.choice(self.ease_shape, "ease_shape", EASE_SHAPES)
+        checks.choice(self.step, "step", STEPS)
+        checks.choice(self.tangent_type, "tangent_type", TANGENT_TYPES)
+        checks.choice(self.tangent_unit, "tangent_unit", TANGENT_UNITS)
         for name in ("tangent_in", "tangent_out"):
             if self.tangent_unit == "ANGLE":
-                _number(getattr(self, name), name, -90.0, 90.0, open_low=True, open_high=True)
+                checks.in_range(getattr(self, name), name, -90.0, 90.0, open_low=True, open_high=True)
             else:
-                _number(getattr(self, name), name)
+                checks.in_range(getattr(self, name), name)
         if not isinstance(self.broken, bool):
             raise ValueError(f"broken must be True or False, got {self.broken!r}")
 
@@ -245,34 +244,6 @@ class Result:
 
 
 # --- boundary validation ----------------------------------------------------------------------
-
-
-def _number(
-    value: object,
-    name: str,
-    low: float = -math.inf,
-    high: float = math.inf,
-    open_low: bool = False,
-    open_high: bool = False,
-) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    number = float(value)
-    above = number > low if open_low else number >= low
-    below = number < high if open_high else number <= high
-    # NaN fails both comparisons, so it is reported with the range it is not in.
-    if not (math.isfinite(number) and above and below):
-        if math.isinf(low) and math.isinf(high):
-            raise ValueError(f"{name} must be finite, got {number!r}")
-        interval = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}"
-        raise ValueError(f"{name} must be in {interval}, got {number!r}")
-    return number
-
-
-def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
-    return str(value)
 
 
 def _finite(array: np.ndarray, name: str) -> None:
@@ -392,8 +363,8 @@ def catmull_rom_slopes(
     "REFLECT" (virtual value 2v_0 − v_1 there: m_0 = (1 − τ)(v_1 − v_0)/h_0) or "ZERO" (m_0 = 0);
     the last key likewise. τ in [-1, 1]; times and values broadcast, frames strictly increasing."""
     frames, numbers = _curves(times, values)
-    tension = _number(tension, "tension", -1.0, 1.0)
-    return _catmull_rom(frames, numbers, tension, _choice(end, "end", CATMULL_ROM_ENDS))
+    tension = checks.in_range(tension, "tension", -1.0, 1.0)
+    return _catmull_rom(frames, numbers, tension, checks.choice(end, "end", CATMULL_ROM_ENDS))
 
 
 def _solve_tridiagonal(
@@ -549,7 +520,7 @@ def natural_slopes(times: np.ndarray, values: np.ndarray, end: str = "ZERO_SLOPE
     through 3, the line through 2) and "PERIODIC" (a cycle of period t_{n−1} − t_0, C1 and C2
     across the wrap; needs v_{n−1} = v_0 within 1e-9 of the value range)."""
     frames, numbers = _curves(times, values)
-    return _natural(frames, numbers, _choice(end, "end", NATURAL_ENDS))
+    return _natural(frames, numbers, checks.choice(end, "end", NATURAL_ENDS))
 
 
 def _pchip_end(h0: np.ndarray, h1: np.ndarray, d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
@@ -632,9 +603,9 @@ def tcb_slopes(
     return _tcb(
         frames,
         numbers,
-        _number(tension, "tension", -1.0, 1.0),
-        _number(continuity, "continuity", -1.0, 1.0),
-        _number(bias, "bias", -1.0, 1.0),
+        checks.in_range(tension, "tension", -1.0, 1.0),
+        checks.in_range(continuity, "continuity", -1.0, 1.0),
+        checks.in_range(bias, "bias", -1.0, 1.0),
     )
 
 
@@ -698,7 +669,7 @@ def tangent_type_slopes(
     "PLATEAU" — spline, flat at peaks, dips, holds and the first and last keys, and each slope
     limited to 3·min(|Δ_{k−1}|, |Δ_k|) so no segment leaves the range of its two keys."""
     frames, numbers = _curves(times, values)
-    return _tangent_kind(frames, numbers, _choice(kind, "kind", TANGENT_KINDS))
+    return _tangent_kind(frames, numbers, checks.choice(kind, "kind", TANGENT_KINDS))
 
 
 def _hermite_handles(
@@ -734,8 +705,8 @@ def hermite_handles(
     handles in one segment overlap in time when w_out + w_in > 1 (plan() shortens them then)."""
     frames, numbers = _curves(times, values)
     weights = (
-        _number(weight_in, "weight_in", 0.0, 1.0),
-        _number(weight_out, "weight_out", 0.0, 1.0),
+        checks.in_range(weight_in, "weight_in", 0.0, 1.0),
+        checks.in_range(weight_out, "weight_out", 0.0, 1.0),
     )
     incoming = _slope_array(slopes_in, frames.shape, "slopes_in")
     outgoing = _slope_array(slopes_out, frames.shape, "slopes_out")
@@ -1330,7 +1301,7 @@ def plan(mode: str, keys: Keys, options: Options | None = None) -> Result:
 
 def _checked_options(mode: str, options: Options | None) -> Options:
     """plan()'s checks before the keys': the mode, then the options (the defaults for None)."""
-    _choice(mode, "mode", MODES)
+    checks.choice(mode, "mode", MODES)
     options = Options() if options is None else options
     if not isinstance(options, Options):
         raise ValueError(f"options must be an Options, got {type(options).__name__}")

@@ -22,13 +22,13 @@ import abc
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from numbers import Integral, Rational, Real
+from numbers import Integral, Rational
 from typing import Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
 
-from . import basis, interpolation
+from . import basis, checks, interpolation
 
 RateLike = Union[int, float, Fraction]
 
@@ -77,36 +77,6 @@ _INVERSE_STEPS = 64
 
 
 # --- boundary validation ----------------------------------------------------------------------
-
-
-def _real(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    try:
-        return float(value)
-    except OverflowError:
-        return math.inf if value > 0 else -math.inf
-
-
-def _finite(value: object, name: str) -> float:
-    number = _real(value, name)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be finite, got {number!r}")
-    return number
-
-
-def _positive(value: object, name: str) -> float:
-    number = _real(value, name)
-    # NaN fails the comparison, so it is reported here too.
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"{name} must be > 0 and finite, got {number!r}")
-    return number
-
-
-def _choice(value: object, name: str, choices: tuple[str, ...]) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
-    return str(value)
 
 
 def _frames(frames: npt.ArrayLike, name: str = "frames") -> np.ndarray:
@@ -174,7 +144,7 @@ def _rate(value: object, name: str) -> Fraction:
     elif isinstance(value, Rational):
         exact = Fraction(value.numerator, value.denominator)
     else:
-        number = _real(value, name)
+        number = checks.real(value, name)
         if not (math.isfinite(number) and number > 0):
             raise ValueError(f"{name} must be a frame rate > 0 and finite, got {number!r}")
         ntsc = [rate for rate in _NTSC_RATES if abs(number - float(rate)) <= NTSC_TOLERANCE]
@@ -219,7 +189,7 @@ class TimeMap(abc.ABC):
         """f′(t) from the RIGHT, lim h→0⁺ (f(t + h) − f(t))/h, or from the LEFT, lim h→0⁺
         (f(t) − f(t − h))/h. They differ only where the map changes speed abruptly (SpeedRamp
         boundaries); both are > 0."""
-        left = _choice(side, "side", SIDES) == "LEFT"
+        left = checks.choice(side, "side", SIDES) == "LEFT"
         return np.asarray(self._derivative(_frames(frames), left), dtype=float)
 
     def inverse(self, frames: npt.ArrayLike) -> np.ndarray:
@@ -289,9 +259,9 @@ class AffineMap(TimeMap):
         return np.empty(0), 1
 
     def __init__(self, factor: float, pivot: float = 0.0, offset: float = 0.0) -> None:
-        self.factor = _positive(factor, "factor")
-        self.pivot = _finite(pivot, "pivot")
-        self.offset = _finite(offset, "offset")
+        self.factor = checks.positive(factor, "factor")
+        self.pivot = checks.finite(pivot, "pivot")
+        self.offset = checks.finite(offset, "offset")
 
     def __repr__(self) -> str:
         return f"AffineMap({self.factor!r}, pivot={self.pivot!r}, offset={self.offset!r})"
@@ -383,7 +353,7 @@ class PinMap(TimeMap):
 
     def __init__(self, pins: Sequence[tuple[float, float]], ease: float = 0.0) -> None:
         array = _pins(pins)
-        self.ease = _real(ease, "ease")
+        self.ease = checks.real(ease, "ease")
         if not 0.0 <= self.ease < 1.0:
             raise ValueError(f"ease must be in [0, 1), got {self.ease!r}")
         self.pins: tuple[tuple[float, float], ...] = tuple(map(tuple, array.tolist()))
@@ -520,10 +490,10 @@ def _ranges(ranges: Sequence[Sequence[float]]) -> list[tuple[float, float, float
         name = f"ranges[{index}]"
         if len(item) != 3:
             raise ValueError(f"{name} must be (start_frame, end_frame, speed), got {item!r}")
-        start, end = _finite(item[0], f"{name} start_frame"), _finite(item[1], f"{name} end_frame")
+        start, end = checks.finite(item[0], f"{name} start_frame"), checks.finite(item[1], f"{name} end_frame")
         if not start < end:
             raise ValueError(f"{name} must end after it starts, got {_text(start)}..{_text(end)}")
-        spans.append((start, end, _positive(item[2], f"{name} speed")))
+        spans.append((start, end, checks.positive(item[2], f"{name} speed")))
     spans.sort()
     for earlier, later in zip(spans, spans[1:]):
         if later[0] < earlier[1]:
@@ -546,7 +516,7 @@ class SpeedRamp(_PiecewiseLinearMap):
 
     def __init__(self, ranges: Sequence[tuple[float, float, float]], rest: float = 1.0) -> None:
         spans = _ranges(ranges)
-        self.rest = _positive(rest, "rest")
+        self.rest = checks.positive(rest, "rest")
         self.ranges: tuple[tuple[float, float, float], ...] = tuple(spans)
         olds, slopes = [spans[0][0]], [1.0 / self.rest]
         for start, end, speed in spans:
@@ -740,8 +710,8 @@ def snap_keys(
     never changes and two keys are never merged. Handles the shift makes cross are shortened to
     meet, as in retime_keys. ValueError naming `keys`, `policy`, `collisions` or `moving`."""
     out = _keys(keys)
-    _choice(policy, "policy", SNAP_POLICIES)
-    _choice(collisions, "collisions", COLLISION_POLICIES)
+    checks.choice(policy, "policy", SNAP_POLICIES)
+    checks.choice(collisions, "collisions", COLLISION_POLICIES)
     moving = _moving(moving, len(out.co))
     frames = out.co[:, 0].copy()
     whole = np.floor(frames + 0.5)
@@ -842,7 +812,7 @@ def _inexact_segments(keys: interpolation.Keys, time_map: TimeMap) -> np.ndarray
 def retimed_range(start: float, end: float, time_map: TimeMap) -> tuple[float, float]:
     """(f(start), f(end)) for a scene or preview range (end >= start, both finite); the caller
     rounds them if it writes Blender's integer frame_start/frame_end."""
-    first, last = _finite(start, "start"), _finite(end, "end")
+    first, last = checks.finite(start, "start"), checks.finite(end, "end")
     if last < first:
         raise ValueError(f"end must be >= start, got {_text(first)}..{_text(last)}")
     new_start, new_end = _time_map(time_map)(np.array([first, last]))
