@@ -14,7 +14,10 @@ if "_RELOAD_ORDER" in locals():
     for _module in _RELOAD_ORDER:  # noqa: F821 (set by the previous run of this file)
         importlib.reload(_module)
 
-_RELOAD_ORDER = (basis, checks, interpolation, joins, timing, anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui)
+_RELOAD_ORDER = (
+    basis, checks, interpolation, joins, timing,
+    anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui,
+)
 # Registered in this order (panels after their parents), unregistered in reverse.
 _MODULES = (sidebar, interpolate, interpolate_ui, retime, retime_ui)
 
