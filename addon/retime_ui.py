@@ -185,6 +185,28 @@ def _safe_duration(scene: bpy.types.Scene, make_map, rate: float | None = None) 
         return f"{error}"
 
 
+class KEYRIG_MT_retime(bpy.types.Menu):
+    """KeyRig's retime commands, in the Key menu (and so in F3 search)."""
+
+    bl_idname = "KEYRIG_MT_retime"
+    bl_label = "KeyRig Retime"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        layout.operator(KEYRIG_OT_retime_scale.bl_idname, text="Scale Timing")
+        layout.separator()
+        for fps_from, fps_to, label in FPS_PRESETS:
+            button = layout.operator(KEYRIG_OT_retime_fps.bl_idname, text=label)
+            button.fps_from, button.fps_to = fps_from, fps_to
+
+
+def _draw_key_menu(self, context: bpy.types.Context) -> None:
+    self.layout.menu(KEYRIG_MT_retime.bl_idname)
+
+
+KEY_MENUS = ("GRAPH_MT_key", "DOPESHEET_MT_key")
+
+
 def _panel_classes() -> tuple[type, ...]:
     return tuple(
         type(f"KEYRIG_PT_{editor}_retime", (_RetimePanel, bpy.types.Panel),
@@ -194,7 +216,17 @@ def _panel_classes() -> tuple[type, ...]:
 
 
 CLASSES = (KEYRIG_PG_retime, KEYRIG_UL_retime_pins, KEYRIG_OT_retime_pin_add, KEYRIG_OT_retime_pin_remove,
-           *_panel_classes())
+           KEYRIG_MT_retime, *_panel_classes())
+_register, _unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_retime", KEYRIG_PG_retime, "KeyRig Retime")
 
 
-register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_retime", KEYRIG_PG_retime, "KeyRig Retime")
+def register() -> None:
+    _register()
+    for menu in KEY_MENUS:
+        getattr(bpy.types, menu).append(_draw_key_menu)
+
+
+def unregister() -> None:
+    for menu in reversed(KEY_MENUS):
+        getattr(bpy.types, menu).remove(_draw_key_menu)
+    _unregister()

@@ -55,5 +55,8 @@ class RecordingLayout:
         self.calls["operator"].append((idname, text, icon, button))
         return button
 
+    def menu(self, idname: str, text: str = "") -> None:
+        self.calls.setdefault("menu", []).append(idname)
+
     def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
         self.calls["operator_menu_enum"].append((idname, prop, text))

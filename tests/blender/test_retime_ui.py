@@ -67,3 +67,19 @@ def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:
     assert bpy.ops.keyrig.retime_pin_remove() == {"FINISHED"}
     assert len(settings.pins) == 0
     assert not bpy.ops.keyrig.retime_pin_remove.poll()
+
+
+def test_key_menus_offer_the_retime_commands(keyrig, scene) -> None:
+    for menu in keyrig.retime_ui.KEY_MENUS:
+        functions = getattr(bpy.types, menu)._dyn_ui_initialize()
+        (entry,) = [function for function in functions if function.__name__ == "_draw_key_menu"]
+        layout = RecordingLayout()
+        entry(SimpleNamespace(layout=layout), bpy.context)
+        assert layout.calls["menu"] == ["KEYRIG_MT_retime"] and hasattr(bpy.types, "KEYRIG_MT_retime")
+    layout = RecordingLayout()
+    bpy.types.KEYRIG_MT_retime.draw(SimpleNamespace(layout=layout), bpy.context)
+    buttons = layout.calls["operator"]
+    assert [text for _, text, _, _ in buttons][0] == "Scale Timing"
+    for idname, text, _, button in buttons[1:]:
+        assert idname == "keyrig.retime_fps" and "→" in text
+        assert set(vars(button)) == {"fps_from", "fps_to"}
