@@ -71,7 +71,7 @@ def test_redo_panel_shows_the_mode_options(keyrig, scene) -> None:
 def test_key_and_context_menus_offer_every_interpolator(keyrig, scene) -> None:
     for menu in keyrig.interpolate.MENUS:
         functions = getattr(bpy.types, menu)._dyn_ui_initialize()
-        (entry,) = [function for function in functions if function.__module__.startswith(keyrig.__name__)]
+        (entry,) = [function for function in functions if function.__module__ == keyrig.interpolate.__name__]
         layout = RecordingLayout()
         entry(SimpleNamespace(layout=layout), bpy.context)
         assert layout.calls["operator_menu_enum"] == [("keyrig.interpolate", "mode", "KeyRig Interpolation")]
