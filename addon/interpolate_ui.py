@@ -7,11 +7,9 @@ The Graph Editor also shows the continuity of the active F-curve's joins.
 
 from __future__ import annotations
 
-import numpy as np
-
 import bpy
 
-from . import sidebar
+from . import anim_data, sidebar
 from .core import joins
 from .interpolate import MODES, OPTION_NAMES, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
 
@@ -65,7 +63,8 @@ class _ContinuityPanel:
         if fcurve is None or len(fcurve.keyframe_points) < 3:
             layout.label(text="Make an F-curve with 3 or more keys active", icon="INFO")
             return
-        classes = continuity_of(fcurve)
+        keys = anim_data.read_keys(fcurve)
+        classes = _continuity_of_keys(keys)
         counts: dict[str, int] = {}
         for result in classes:
             text = str(result) if result is not None else "not polynomial"
@@ -74,9 +73,7 @@ class _ContinuityPanel:
         column.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(classes)} joins")
         for text, count in sorted(counts.items()):
             column.label(text=f"{text}: {count}")
-        frames = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
-        fcurve.keyframe_points.foreach_get("co", frames)
-        rough = [(frames[2 * (k + 1)], result) for k, result in enumerate(classes) if result is None or not result.c2]
+        rough = [(keys.co[k + 1, 0], result) for k, result in enumerate(classes) if result is None or not result.c2]
         if rough:
             box = layout.box().column(align=True)
             box.label(text="Joins below C2:")
@@ -88,16 +85,22 @@ class _ContinuityPanel:
 
 def continuity_of(fcurve: bpy.types.FCurve) -> list:
     """``basis.Continuity`` (or None) at each interior key of ``fcurve``: the public read-out."""
-    points = fcurve.keyframe_points
-    count = len(points)
-    arrays = {}
-    for name in ("co", "handle_left", "handle_right"):
-        buffer = np.empty(2 * count, dtype=np.float32)
-        points.foreach_get(name, buffer)
-        arrays[name] = buffer.reshape(count, 2)
-    interpolation = np.empty(count, dtype=np.int32)
-    points.foreach_get("interpolation", interpolation)
-    return joins.join_continuity(arrays["co"], arrays["handle_left"], arrays["handle_right"], interpolation)
+    return _continuity_of_keys(anim_data.read_keys(fcurve))
+
+
+# The panel redraws often and classifying joins costs Python time per key: keep the last answer,
+# keyed on the key data itself (not on Blender references, which undo invalidates).
+_last_continuity: dict[str, object] = {"signature": b"", "joins": []}
+
+
+def _continuity_of_keys(keys) -> list:
+    signature = b"".join(getattr(keys, name).tobytes()
+                         for name in ("co", "handle_left", "handle_right", "interpolation"))
+    if signature != _last_continuity["signature"]:
+        _last_continuity["joins"] = joins.join_continuity(
+            keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
+        _last_continuity["signature"] = signature
+    return _last_continuity["joins"]
 
 
 def _panel_classes() -> tuple[type, ...]:
