@@ -42,17 +42,11 @@ def extension_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return build_extension.build(tmp_path_factory.mktemp("dist"))
 
 
-def user_repository():
-    """The "user_default" extension repository of the running Blender."""
-    import bpy
-
-    return next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
-
-
 @pytest.fixture(scope="session")
 def keyrig(extension_zip: Path):
     """The KeyRig package, installed from the zip and enabled as a user would, for the session."""
     import bpy
+    from installed import user_repository
 
     result = bpy.ops.extensions.package_install_files(
         filepath=str(extension_zip), repo="user_default", enable_on_install=True

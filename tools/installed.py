@@ -28,6 +28,13 @@ def use_private_user_resources() -> Path:
     return user
 
 
+def user_repository():
+    """The running Blender's "user_default" extension repository, where user installs go."""
+    import bpy
+
+    return next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
+
+
 @functools.cache
 def keyrig() -> ModuleType:
     """The installed, enabled KeyRig package, uninstalled again at exit (bpy 4.2 crashes at exit
@@ -38,6 +45,6 @@ def keyrig() -> ModuleType:
 
     archive = build_extension.build(Path(os.environ["BLENDER_USER_RESOURCES"]) / "dist")
     bpy.ops.extensions.package_install_files(filepath=str(archive), repo="user_default", enable_on_install=True)
-    repo = next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
-    atexit.register(lambda: bpy.ops.extensions.package_uninstall(repo_directory=repo.directory, pkg_id="keyrig"))
+    directory = user_repository().directory
+    atexit.register(lambda: bpy.ops.extensions.package_uninstall(repo_directory=directory, pkg_id="keyrig"))
     return sys.modules[MODULE]

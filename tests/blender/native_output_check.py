@@ -11,6 +11,7 @@ import sys
 import bpy
 import numpy as np
 
+from installed import user_repository
 from test_interpolate import CASES, FRAMES, key_ball
 
 MODULE = "bl_ext.user_default.keyrig"
@@ -45,8 +46,7 @@ def main(zip_path: str, blend_path: str) -> None:
         assert bpy.ops.keyrig.interpolate(scope="OBJECTS", **case) == {"FINISHED"}, name
     written = evaluations()
     bpy.ops.wm.save_as_mainfile(filepath=blend_path)
-    repo = next(repo for repo in bpy.context.preferences.extensions.repos if repo.module == "user_default")
-    bpy.ops.extensions.package_uninstall(repo_directory=repo.directory, pkg_id="keyrig")
+    bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
     assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
     bpy.ops.wm.open_mainfile(filepath=blend_path)
     reopened = evaluations()

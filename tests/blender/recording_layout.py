@@ -3,7 +3,9 @@ panel's draw() asks for, so tests can check every property and operator against 
 
 from __future__ import annotations
 
-from types import SimpleNamespace
+from types import ModuleType, SimpleNamespace
+
+import bpy
 
 
 class _Collection(list):
@@ -60,3 +62,10 @@ class RecordingLayout:
 
     def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
         self.calls["operator_menu_enum"].append((idname, prop, text))
+
+
+def menu_entry(menu: str, module: ModuleType):
+    """The one draw function ``module`` appended to Blender's menu ``menu``."""
+    (entry,) = [function for function in getattr(bpy.types, menu)._dyn_ui_initialize()
+                if function.__module__ == module.__name__]
+    return entry

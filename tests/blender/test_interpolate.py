@@ -74,6 +74,14 @@ def object_with_linked_action(keyrig, library: Path) -> bpy.types.Object:
     return user
 
 
+def graph_editor(mode: str = "FCURVES", region: str = "WINDOW") -> dict:
+    """temp_override() arguments for a real Graph Editor (in ``mode``) and one of its regions."""
+    area = bpy.context.window.screen.areas[0]
+    area.type = "GRAPH_EDITOR"
+    area.spaces.active.mode = mode
+    return {"area": area, "region": next(each for each in area.regions if each.type == region)}
+
+
 def curves_of(keyrig, animated) -> dict[tuple[str, int], bpy.types.FCurve]:
     _, fcurves, _ = keyrig.anim_data.assigned_action(animated)
     return {(fcurve.data_path, fcurve.array_index): fcurve for fcurve in fcurves}
@@ -261,10 +269,7 @@ def test_graph_editor_scope_changes_only_the_selected_keys(keyrig, scene) -> Non
         for index, point in enumerate(fcurve.keyframe_points):
             point.select_control_point = index in (1, 2, 3)
     before = {path: keyrig.anim_data.read_keys(fcurve) for path, fcurve in curves.items()}
-    area = bpy.context.window.screen.areas[0]
-    area.type = "GRAPH_EDITOR"
-    region = next(region for region in area.regions if region.type == "WINDOW")
-    with bpy.context.temp_override(area=area, region=region):
+    with bpy.context.temp_override(**graph_editor()):
         assert bpy.ops.keyrig.interpolate(mode="LINEAR") == {"FINISHED"}
     for path, fcurve in curves.items():
         after = keyrig.anim_data.read_keys(fcurve)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import bpy
-from test_interpolate import curves_of, key_ball, object_with_linked_action, snapshot
+from test_interpolate import curves_of, graph_editor, key_ball, object_with_linked_action, snapshot
 
 
 @pytest.fixture
@@ -187,19 +187,12 @@ def test_an_f_curve_without_keys_is_skipped(keyrig, scene, run, reports) -> None
     assert reports == [("INFO", "Smooth C2: 6 keys on 1 F-curve; skipped 1 F-curve with fewer than 2 keys")]
 
 
-def _graph_editor(mode: str = "FCURVES") -> dict:
-    area = bpy.context.window.screen.areas[0]
-    area.type = "GRAPH_EDITOR"
-    area.spaces.active.mode = mode
-    return {"area": area, "region": next(region for region in area.regions if region.type == "WINDOW")}
-
-
 def test_no_selected_keys_in_the_editor_is_reported(keyrig, scene, reports) -> None:
     ball = key_ball(keyrig)
     for fcurve in curves_of(keyrig, ball).values():
         fcurve.keyframe_points.foreach_set("select_control_point", [False] * len(fcurve.keyframe_points))
     before = snapshot(keyrig, ball)
-    with bpy.context.temp_override(**_graph_editor()):
+    with bpy.context.temp_override(**graph_editor()):
         with pytest.raises(RuntimeError, match="No keys to interpolate"):
             bpy.ops.keyrig.interpolate(mode="CATMULL_ROM")
     assert snapshot(keyrig, ball) == before
@@ -213,7 +206,7 @@ def test_driver_curves_are_never_touched(keyrig, scene) -> None:
     for frame, value in ((0.0, 0.0), (5.0, 1.0), (10.0, 0.0)):
         driver.keyframe_points.insert(frame, value).select_control_point = True
     handles = [tuple(point.handle_right) for point in driver.keyframe_points]
-    with bpy.context.temp_override(**_graph_editor("DRIVERS")):
+    with bpy.context.temp_override(**graph_editor("DRIVERS")):
         with pytest.raises(RuntimeError, match="skipped 1 driver F-curve"):
             bpy.ops.keyrig.interpolate(mode="LINEAR")
     assert [tuple(point.handle_right) for point in driver.keyframe_points] == handles

@@ -11,8 +11,8 @@ from types import SimpleNamespace
 import bpy
 import pytest
 
-from recording_layout import RecordingLayout
-from test_interpolate import curves_of, key_ball
+from recording_layout import RecordingLayout, menu_entry
+from test_interpolate import curves_of, graph_editor, key_ball
 
 
 def _operator_rna(idname: str):
@@ -70,8 +70,7 @@ def test_redo_panel_shows_the_mode_options(keyrig, scene) -> None:
 
 def test_key_and_context_menus_offer_every_interpolator(keyrig, scene) -> None:
     for menu in keyrig.interpolate.MENUS:
-        functions = getattr(bpy.types, menu)._dyn_ui_initialize()
-        (entry,) = [function for function in functions if function.__module__ == keyrig.interpolate.__name__]
+        entry = menu_entry(menu, keyrig.interpolate)
         layout = RecordingLayout()
         entry(SimpleNamespace(layout=layout), bpy.context)
         assert layout.calls["operator_menu_enum"] == [("keyrig.interpolate", "mode", "KeyRig Interpolation")]
@@ -81,12 +80,6 @@ def test_poll_explains_what_is_missing(keyrig, scene) -> None:
     assert not bpy.ops.keyrig.interpolate.poll()
     with pytest.raises(RuntimeError, match="Select keys in the Graph Editor or Dope Sheet, or select animated objects"):
         bpy.ops.keyrig.interpolate()
-
-
-def _graph_editor() -> dict:
-    area = bpy.context.window.screen.areas[0]
-    area.type = "GRAPH_EDITOR"
-    return {"area": area, "region": next(region for region in area.regions if region.type == "UI")}
 
 
 @pytest.mark.parametrize(
@@ -109,7 +102,7 @@ def test_continuity_panel_draws_for_the_active_curve(keyrig, scene) -> None:
     (panel,) = [cls for cls in keyrig.interpolate_ui.CLASSES if getattr(cls, "bl_label", "") == "Continuity"]
     classes = keyrig.interpolate_ui.continuity_of(fcurve)
     layout = RecordingLayout()
-    with bpy.context.temp_override(**_graph_editor(), active_editable_fcurve=fcurve):
+    with bpy.context.temp_override(**graph_editor(region="UI"), active_editable_fcurve=fcurve):
         panel.draw(SimpleNamespace(layout=layout), bpy.context)
     labels = layout.calls["label"]
     assert labels[0] == "location[2]: 4 joins"

@@ -12,7 +12,7 @@ HERE = Path(__file__).resolve().parent
 
 def test_keys_evaluate_identically_without_keyrig(extension_zip: Path, tmp_path: Path) -> None:
     environment = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"),
-                       PYTHONPATH=os.pathsep.join([str(HERE), str(HERE.parent)]))
+                       PYTHONPATH=os.pathsep.join([str(HERE), str(HERE.parent), str(HERE.parents[1] / "tools")]))
     completed = subprocess.run(
         [sys.executable, str(HERE / "native_output_check.py"), str(extension_zip), str(tmp_path / "shot.blend")],
         env=environment, capture_output=True, text=True, timeout=300,

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import bpy
 import pytest
 
-from recording_layout import RecordingLayout
+from recording_layout import RecordingLayout, menu_entry
 
 
 def _draw(keyrig, space: str) -> RecordingLayout:
@@ -71,8 +71,7 @@ def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:
 
 def test_key_menus_offer_the_retime_commands(keyrig, scene) -> None:
     for menu in keyrig.retime_ui.KEY_MENUS:
-        functions = getattr(bpy.types, menu)._dyn_ui_initialize()
-        (entry,) = [function for function in functions if function.__module__ == keyrig.retime_ui.__name__]
+        entry = menu_entry(menu, keyrig.retime_ui)
         layout = RecordingLayout()
         entry(SimpleNamespace(layout=layout), bpy.context)
         assert layout.calls["menu"] == ["KEYRIG_MT_retime"] and hasattr(bpy.types, "KEYRIG_MT_retime")
