@@ -66,3 +66,21 @@ def scene(keyrig):
     bpy.ops.wm.read_homefile(use_empty=True)
     assert MODULE in bpy.context.preferences.addons
     return bpy.context.scene
+
+
+@pytest.fixture
+def run(capfd):
+    """Call a KeyRig operator; return (result, message).  Background Blender prints the INFO report
+    of a finished operator and raises RuntimeError for an ERROR report."""
+    import bpy
+
+    def call(operator: str, **options) -> tuple[set[str], str]:
+        capfd.readouterr()
+        try:
+            result = getattr(bpy.ops.keyrig, operator)(**options)
+        except RuntimeError as error:
+            return {"CANCELLED"}, str(error).removeprefix("Error: ").strip()
+        info = [line.removeprefix("Info: ") for line in capfd.readouterr().out.splitlines() if line.startswith("Info: ")]
+        return result, info[-1] if info else ""
+
+    return call

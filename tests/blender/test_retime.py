@@ -22,23 +22,6 @@ def _spline_ball(keyrig, name: str = "Ball"):
     return ball
 
 
-@pytest.fixture
-def run(capfd):
-    """Call a retime operator; return (result, message).  Background Blender prints the INFO report
-    of a finished operator and raises RuntimeError for an ERROR report."""
-
-    def call(operator: str, **options) -> tuple[set[str], str]:
-        capfd.readouterr()
-        try:
-            result = getattr(bpy.ops.keyrig, operator)(**options)
-        except RuntimeError as error:
-            return {"CANCELLED"}, str(error).removeprefix("Error: ").strip()
-        info = [line.removeprefix("Info: ") for line in capfd.readouterr().out.splitlines() if line.startswith("Info: ")]
-        return result, info[-1] if info else ""
-
-    return call
-
-
 def test_scale_then_inverse_scale_restores_every_key_and_handle(keyrig, scene, run) -> None:
     ball = _spline_ball(keyrig)
     before = _keys(keyrig, ball)
