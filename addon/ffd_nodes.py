@@ -1,0 +1,449 @@
+"""The Geometry Nodes group that evaluates KeyRig's FFD natively (no Python at evaluation time).
+
+The tree computes the same sum as core/ffd.deform, P + Σ_ijk B_i(s)·B_j(t)·B_k(u)·(P_ijk − rest_ijk),
+in the modified object's local space:
+
+- the cage comes in through Object Info (Relative), and each control point's displacement
+  P_ijk − rest_ijk is one Sample Index on the cage with a constant index, of the field
+  position − ``keyrig_rest`` (the cage's rest positions, stored on the cage). A constant index
+  makes Sample Index output a single value, so each displacement is computed once, not once per
+  vertex;
+- (s, t, u) come from the inverse frame, s = (P − P0)·(T×U)/det and so on, computed once from the
+  modifier's frame inputs;
+- the sum runs as three successive contractions, Σ_k B_k(u)·Σ_j B_j(t)·Σ_i B_i(s)·d_ijk, the
+  smallest number of multiply-adds.
+
+The tree is built from nested groups, because every edit of a node tree from Python costs time in
+proportion to the nodes already in it (BLENDER-FACTS: a flat tree for 10³ points took minutes):
+
+    KeyRig FFD <basis> <l>×<m>×<n>     the modifier's group: frame, weights, n+1 layers, strength
+      KeyRig FFD Layer <l+1>×<m+1>     Σ_j B_j(t)·row_j, for any k: its indices are inputs
+        KeyRig FFD Row <l+1>           Σ_i B_i(s)·d_ijk, for any (j, k)
+      KeyRig FFD Sum <c>               Σ_c W_c·V_c (the last contraction, and inside layers)
+      KeyRig FFD <basis> Weights <l>   the basis functions of one axis, as vectors (w, w, w)
+
+Each group is found again by the ``keyrig_ffd`` property it carries (not by its name, which users
+may change) and reused, so objects with the same degrees and basis share one modifier group.
+Weights are vectors so that each is converted from a float once, not at every multiply-add.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from math import comb
+
+import bpy
+
+from .core import ffd
+
+#: Bumped whenever a group's recipe changes, so files made by older recipes keep their groups
+#: and new objects get new ones.
+RECIPE = 1
+#: The custom property each KeyRig group carries: its kind and parameters, and the recipe.
+TAG = "keyrig_ffd"
+#: The cage's attribute holding each control point's rest position.
+REST_ATTRIBUTE = "keyrig_rest"
+
+#: The modifier group's inputs, by name (the public surface: scripts set them on the modifier
+#: under each input's identifier; node_inputs does it on every Blender).
+CAGE = "Cage"
+STRENGTH = "Strength"
+MASK = "Mask"
+EXTRAPOLATE = "Extrapolate"
+ORIGIN = "Origin"
+AXES = ("Axis S", "Axis T", "Axis U")
+
+Socket = bpy.types.NodeSocket
+
+
+class _Tree:
+    """Builds one node tree: nodes laid out left to right by column, links, and math shortcuts
+    that take sockets or plain numbers."""
+
+    def __init__(self, name: str, tag: dict) -> None:
+        self.tree = bpy.data.node_groups.new(name, "GeometryNodeTree")
+        self.tree[TAG] = tag
+        self._column = 0
+        self._row = 0
+        self.inputs = self.node("NodeGroupInput")
+        self.outputs = None
+
+    def socket(self, name: str, kind: str, direction: str = "INPUT", **settings):
+        item = self.tree.interface.new_socket(name, in_out=direction, socket_type=kind)
+        for attribute, value in settings.items():
+            setattr(item, attribute, value)
+        return item
+
+    def output_node(self) -> bpy.types.Node:
+        self.outputs = self.node("NodeGroupOutput")
+        return self.outputs
+
+    def node(self, idname: str, **properties) -> bpy.types.Node:
+        node = self.tree.nodes.new(idname)
+        for attribute, value in properties.items():
+            setattr(node, attribute, value)
+        node.location = (self._column * 220.0, -self._row * 180.0)
+        self._row += 1
+        return node
+
+    def next_column(self) -> None:
+        self._column += 1
+        self._row = 0
+
+    def feed(self, target: Socket, value: Socket | float | Sequence[float]) -> None:
+        if isinstance(value, bpy.types.NodeSocket):
+            self.tree.links.new(value, target)
+        else:
+            target.default_value = value
+
+    def math(self, operation: str, *values, clamp: bool = False) -> Socket:
+        node = self.node("ShaderNodeMath", operation=operation, use_clamp=clamp)
+        for target, value in zip(node.inputs, values):
+            self.feed(target, value)
+        return node.outputs[0]
+
+    def vector_math(self, operation: str, *values) -> Socket:
+        node = self.node("ShaderNodeVectorMath", operation=operation)
+        vectors = [socket for socket in node.inputs if socket.type == "VECTOR"]
+        for target, value in zip(vectors, values):
+            self.feed(target, value)
+        return node.outputs["Vector"]
+
+    def scale(self, vector: Socket, factor: Socket | float) -> Socket:
+        node = self.node("ShaderNodeVectorMath", operation="SCALE")
+        self.feed(node.inputs[0], vector)
+        self.feed(node.inputs["Scale"], factor)
+        return node.outputs["Vector"]
+
+    def dot(self, a: Socket, b: Socket) -> Socket:
+        node = self.node("ShaderNodeVectorMath", operation="DOT_PRODUCT")
+        self.feed(node.inputs[0], a)
+        self.feed(node.inputs[1], b)
+        return node.outputs["Value"]
+
+    def weighted_sum(self, weights: Sequence[Socket], values: Sequence[Socket]) -> Socket:
+        """Σ W_c·V_c for vector weights (w, w, w): one multiply and then multiply-adds."""
+        total = self.vector_math("MULTIPLY", weights[0], values[0])
+        for weight, value in zip(weights[1:], values[1:]):
+            total = self.vector_math("MULTIPLY_ADD", weight, value, total)
+        return total
+
+    def group(self, tree: bpy.types.NodeTree) -> bpy.types.Node:
+        return self.node("GeometryNodeGroup", node_tree=tree)
+
+
+def _find(tag: dict) -> bpy.types.NodeTree | None:
+    for tree in bpy.data.node_groups:
+        if tree.library is None and tree.get(TAG) is not None and tree[TAG].to_dict() == tag:
+            return tree
+    return None
+
+
+def _cached(tag: dict, build) -> bpy.types.NodeTree:
+    tag = dict(tag, recipe=RECIPE)
+    return _find(tag) or build(tag)
+
+
+# --- the per-axis weights ---------------------------------------------------------------------
+
+
+def _weights_tree(basis_name: str, degree: int) -> bpy.types.NodeTree:
+    """Outputs W0..Wl, the axis' basis functions at "Parameter", each as a vector (w, w, w)."""
+    if basis_name == "BSPLINE" and degree + 1 < 4:
+        basis_name = "BERNSTEIN"  # as core/ffd: below four points the B-spline is Bernstein
+    if basis_name != "BERNSTEIN" and degree == 0:
+        basis_name = "BERNSTEIN"
+
+    def build(tag: dict) -> bpy.types.NodeTree:
+        label = basis_name.title().replace("Bspline", "B-spline")
+        tree = _Tree(f"KeyRig FFD {label} Weights {degree}", tag)
+        tree.socket("Parameter", "NodeSocketFloat")
+        for index in range(degree + 1):
+            tree.socket(f"W{index}", "NodeSocketVector", "OUTPUT")
+        parameter = tree.inputs.outputs["Parameter"]
+        tree.next_column()
+        scalars = {
+            "BERNSTEIN": _bernstein_weights,
+            "LINEAR": _linear_weights,
+            "BSPLINE": _bspline_weights,
+        }[basis_name](tree, parameter, degree)
+        tree.next_column()
+        output = tree.output_node()
+        for index, weight in enumerate(scalars):
+            if isinstance(weight, float):
+                output.inputs[index].default_value = (weight,) * 3
+                continue
+            combine = tree.node("ShaderNodeCombineXYZ")
+            for axis in range(3):
+                tree.feed(combine.inputs[axis], weight)
+            tree.feed(output.inputs[index], combine.outputs[0])
+        return tree.tree
+
+    return _cached({"kind": "weights", "basis": basis_name, "degree": degree}, build)
+
+
+def _powers(tree: _Tree, value: Socket, degree: int) -> list[Socket | float]:
+    """[1, x, x², ..., x^degree] by repeated multiplication (BLENDER-FACTS: faster than Power,
+    and exact at 0)."""
+    powers: list[Socket | float] = [1.0]
+    for _ in range(degree):
+        powers.append(value if len(powers) == 1 else tree.math("MULTIPLY", powers[-1], value))
+    return powers
+
+
+def _bernstein_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket | float]:
+    """b_i(s) = C(l, i)·s^i·(1 − s)^(l − i): products of non-negative factors inside the box, so
+    no cancellation (the power basis is never formed)."""
+    if degree == 0:
+        return [1.0]
+    rest = tree.math("SUBTRACT", 1.0, s)
+    up, down = _powers(tree, s, degree), _powers(tree, rest, degree)
+    weights = []
+    for index in range(degree + 1):
+        a, b = up[index], down[degree - index]
+        if isinstance(a, float):
+            product = b
+        elif isinstance(b, float):
+            product = a
+        else:
+            product = tree.math("MULTIPLY", a, b)
+        coefficient = comb(degree, index)
+        weights.append(product if coefficient == 1 else tree.math("MULTIPLY", product, coefficient))
+    return weights
+
+
+def _linear_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
+    """Hats max(0, 1 − |l·s − i|) over the evenly spaced points."""
+    x = tree.math("MULTIPLY", s, float(degree))
+    weights = []
+    for index in range(degree + 1):
+        distance = tree.math("ABSOLUTE", tree.math("SUBTRACT", x, float(index)))
+        weights.append(tree.math("SUBTRACT", 1.0, distance, clamp=True))
+    return weights
+
+
+def _bspline_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
+    """Uniform cubic B-spline with the phantom ends of core/ffd: point e (−1..l+1) weighs
+    N(l·s − e), N the centred cubic kernel ((2 − a)₊³ − 4(1 − a)₊³)/6, a = |x|, and the phantoms
+    P_−1 = 2P_0 − P_1, P_l+1 = 2P_l − P_l−1 fold back onto the end points."""
+    x = tree.math("MULTIPLY", s, float(degree))
+
+    def kernel(point: int) -> Socket:
+        distance = tree.math("ABSOLUTE", tree.math("SUBTRACT", x, float(point)))
+        far = tree.math("MAXIMUM", tree.math("SUBTRACT", 2.0, distance), 0.0)
+        near = tree.math("MAXIMUM", tree.math("SUBTRACT", 1.0, distance), 0.0)
+        far_cubed = tree.math("MULTIPLY", tree.math("MULTIPLY", far, far), far)
+        near_cubed = tree.math("MULTIPLY", tree.math("MULTIPLY", near, near), near)
+        numerator = tree.math("MULTIPLY_ADD", near_cubed, -4.0, far_cubed)
+        return tree.math("DIVIDE", numerator, 6.0)
+
+    weights = [kernel(point) for point in range(degree + 1)]
+    before, after = kernel(-1), kernel(degree + 1)
+    weights[0] = tree.math("MULTIPLY_ADD", before, 2.0, weights[0])
+    weights[1] = tree.math("MULTIPLY_ADD", before, -1.0, weights[1])
+    weights[-1] = tree.math("MULTIPLY_ADD", after, 2.0, weights[-1])
+    weights[-2] = tree.math("MULTIPLY_ADD", after, -1.0, weights[-2])
+    return weights
+
+
+# --- the contractions -------------------------------------------------------------------------
+
+
+def _weight_sockets(tree: _Tree, prefix: str, count: int) -> None:
+    for index in range(count):
+        tree.socket(f"{prefix}{index}", "NodeSocketVector")
+
+
+def _sum_tree(count: int) -> bpy.types.NodeTree:
+    """Σ_c W_c·V_c over `count` vector pairs."""
+
+    def build(tag: dict) -> bpy.types.NodeTree:
+        tree = _Tree(f"KeyRig FFD Sum {count}", tag)
+        _weight_sockets(tree, "W", count)
+        _weight_sockets(tree, "V", count)
+        tree.socket("Sum", "NodeSocketVector", "OUTPUT")
+        tree.next_column()
+        inputs = tree.inputs.outputs
+        total = tree.weighted_sum(
+            [inputs[f"W{index}"] for index in range(count)],
+            [inputs[f"V{index}"] for index in range(count)],
+        )
+        tree.next_column()
+        tree.feed(tree.output_node().inputs["Sum"], total)
+        return tree.tree
+
+    return _cached({"kind": "sum", "count": count}, build)
+
+
+def _row_tree(points: int) -> bpy.types.NodeTree:
+    """Σ_i W_i·d(First + i·Stride) over the `points` control points of one line along s, where
+    d(index) is the cage's position − rest at that vertex: a single value, as the index is."""
+
+    def build(tag: dict) -> bpy.types.NodeTree:
+        tree = _Tree(f"KeyRig FFD Row {points}", tag)
+        tree.socket(CAGE, "NodeSocketGeometry")
+        tree.socket("First", "NodeSocketInt")
+        tree.socket("Stride", "NodeSocketInt")
+        _weight_sockets(tree, "W", points)
+        tree.socket("Sum", "NodeSocketVector", "OUTPUT")
+        inputs = tree.inputs.outputs
+        tree.next_column()
+        rest = tree.node("GeometryNodeInputNamedAttribute", data_type="FLOAT_VECTOR")
+        rest.inputs["Name"].default_value = REST_ATTRIBUTE
+        position = tree.node("GeometryNodeInputPosition")
+        displacement = tree.vector_math(
+            "SUBTRACT", position.outputs[0], rest.outputs["Attribute"]
+        )
+        tree.next_column()
+        samples = []
+        for index in range(points):
+            offset = tree.math("MULTIPLY_ADD", inputs["Stride"], float(index), inputs["First"])
+            sample = tree.node(
+                "GeometryNodeSampleIndex", data_type="FLOAT_VECTOR", domain="POINT"
+            )
+            tree.feed(sample.inputs["Geometry"], inputs[CAGE])
+            tree.feed(sample.inputs["Index"], offset)
+            tree.feed(sample.inputs["Value"], displacement)
+            samples.append(sample.outputs[0])
+        tree.next_column()
+        total = tree.weighted_sum([inputs[f"W{index}"] for index in range(points)], samples)
+        tree.next_column()
+        tree.feed(tree.output_node().inputs["Sum"], total)
+        return tree.tree
+
+    return _cached({"kind": "row", "points": points}, build)
+
+
+def _layer_tree(points_s: int, points_t: int) -> bpy.types.NodeTree:
+    """Σ_j T_j·row_j for one layer k: row_j starts at First + j·Step and strides by Stride."""
+
+    def build(tag: dict) -> bpy.types.NodeTree:
+        tree = _Tree(f"KeyRig FFD Layer {points_s}×{points_t}", tag)
+        tree.socket(CAGE, "NodeSocketGeometry")
+        tree.socket("First", "NodeSocketInt")
+        tree.socket("Step", "NodeSocketInt")
+        tree.socket("Stride", "NodeSocketInt")
+        _weight_sockets(tree, "S", points_s)
+        _weight_sockets(tree, "T", points_t)
+        tree.socket("Sum", "NodeSocketVector", "OUTPUT")
+        inputs = tree.inputs.outputs
+        tree.next_column()
+        row = _row_tree(points_s)
+        rows = []
+        for j in range(points_t):
+            node = tree.group(row)
+            tree.feed(node.inputs[CAGE], inputs[CAGE])
+            tree.feed(node.inputs["First"], tree.math("MULTIPLY_ADD", inputs["Step"], float(j),
+                                                      inputs["First"]))
+            tree.feed(node.inputs["Stride"], inputs["Stride"])
+            for i in range(points_s):
+                tree.feed(node.inputs[f"W{i}"], inputs[f"S{i}"])
+            rows.append(node.outputs["Sum"])
+        tree.next_column()
+        total = tree.weighted_sum([inputs[f"T{j}"] for j in range(points_t)], rows)
+        tree.next_column()
+        tree.feed(tree.output_node().inputs["Sum"], total)
+        return tree.tree
+
+    return _cached({"kind": "layer", "points": [points_s, points_t]}, build)
+
+
+# --- the modifier's group ---------------------------------------------------------------------
+
+
+def _iter_weights(node: bpy.types.Node, count: int) -> Iterator[Socket]:
+    return (node.outputs[f"W{index}"] for index in range(count))
+
+
+def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree:
+    """The modifier's node group for a basis in ffd.BASES and degrees (l, m, n), built on first
+    use and reused after (found by its ``keyrig_ffd`` tag)."""
+    l, m, n = (int(degree) for degree in degrees)
+
+    def build(tag: dict) -> bpy.types.NodeTree:
+        label = basis_name.title().replace("Bspline", "B-spline")
+        tree = _Tree(f"KeyRig FFD {label} {l + 1}×{m + 1}×{n + 1}", tag)
+        tree.tree.is_modifier = True
+        tree.socket("Geometry", "NodeSocketGeometry")
+        tree.socket(CAGE, "NodeSocketObject",
+                    description="The cage: a mesh of (l+1)(m+1)(n+1) control points whose "
+                    "vertex index is (i·(m+1) + j)·(n+1) + k")
+        tree.socket(STRENGTH, "NodeSocketFloat", default_value=1.0, min_value=0.0,
+                    max_value=1.0, subtype="FACTOR",
+                    description="How much of the deformation to apply")
+        tree.socket(MASK, "NodeSocketFloat", default_value=1.0, min_value=0.0, max_value=1.0,
+                    subtype="FACTOR",
+                    description="Per-vertex weight of the deformation: pick a vertex group "
+                    "with the attribute toggle")
+        tree.socket(EXTRAPOLATE, "NodeSocketBool", default_value=False,
+                    description="Outside the box, continue the Bernstein polynomials instead "
+                    "of holding the deformation of the box's boundary (B-spline and linear "
+                    "always hold)")
+        for name in (ORIGIN, *AXES):
+            tree.socket(name, "NodeSocketVector", hide_in_modifier=True,
+                        description="The lattice frame P0 + s·S + t·T + u·U, in the object's "
+                        "local space")
+        tree.socket("Geometry", "NodeSocketGeometry", "OUTPUT")
+        inputs = tree.inputs.outputs
+        tree.next_column()
+
+        cage = tree.node("GeometryNodeObjectInfo", transform_space="RELATIVE")
+        tree.feed(cage.inputs["Object"], inputs[CAGE])
+        s_axis, t_axis, u_axis = (inputs[name] for name in AXES)
+        duals = [tree.vector_math("CROSS_PRODUCT", a, b)
+                 for a, b in ((t_axis, u_axis), (u_axis, s_axis), (s_axis, t_axis))]
+        inverse = tree.math("DIVIDE", 1.0, tree.dot(s_axis, duals[0]))
+        position = tree.node("GeometryNodeInputPosition").outputs[0]
+        tree.next_column()
+        relative = tree.vector_math("SUBTRACT", position, inputs[ORIGIN])
+        parameters = [tree.dot(relative, tree.scale(dual, inverse)) for dual in duals]
+        tree.next_column()
+
+        # Only Bernstein extrapolates; the piecewise bases are defined on [0, 1] (core/ffd).
+        clamped = [tree.math("ADD", value, 0.0, clamp=True) for value in parameters]
+        if basis_name == "BERNSTEIN":
+            chosen = []
+            for value, held in zip(parameters, clamped):
+                switch = tree.node("GeometryNodeSwitch", input_type="FLOAT")
+                tree.feed(switch.inputs["Switch"], inputs[EXTRAPOLATE])
+                tree.feed(switch.inputs["False"], held)
+                tree.feed(switch.inputs["True"], value)
+                chosen.append(switch.outputs[0])
+        else:
+            chosen = clamped
+        tree.next_column()
+        weights = []
+        for value, degree in zip(chosen, (l, m, n)):
+            node = tree.group(_weights_tree(basis_name, degree))
+            tree.feed(node.inputs["Parameter"], value)
+            weights.append(list(_iter_weights(node, degree + 1)))
+        tree.next_column()
+
+        layer = _layer_tree(l + 1, m + 1)
+        layers = []
+        for k in range(n + 1):
+            node = tree.group(layer)
+            tree.feed(node.inputs[CAGE], cage.outputs["Geometry"])
+            node.inputs["First"].default_value = k
+            node.inputs["Step"].default_value = n + 1
+            node.inputs["Stride"].default_value = (m + 1) * (n + 1)
+            for prefix, axis_weights in (("S", weights[0]), ("T", weights[1])):
+                for index, weight in enumerate(axis_weights):
+                    tree.feed(node.inputs[f"{prefix}{index}"], weight)
+            layers.append(node.outputs["Sum"])
+        tree.next_column()
+        total = tree.group(_sum_tree(n + 1))
+        for k, (weight, value) in enumerate(zip(weights[2], layers)):
+            tree.feed(total.inputs[f"W{k}"], weight)
+            tree.feed(total.inputs[f"V{k}"], value)
+        tree.next_column()
+        factor = tree.math("MULTIPLY", inputs[STRENGTH], inputs[MASK])
+        offset = tree.scale(total.outputs["Sum"], factor)
+        move = tree.node("GeometryNodeSetPosition")
+        tree.feed(move.inputs["Geometry"], inputs["Geometry"])
+        tree.feed(move.inputs["Offset"], offset)
+        tree.next_column()
+        tree.feed(tree.output_node().inputs["Geometry"], move.outputs["Geometry"])
+        return tree.tree
+
+    return _cached({"kind": "modifier", "basis": basis_name, "degrees": [l, m, n]}, build)
