@@ -5,8 +5,11 @@ This file only wires modules together: each module registers and unregisters its
 
 import importlib
 
-from . import anim_data, interpolate, interpolate_ui, retime, retime_ui, sidebar
-from .core import basis, checks, interpolation, joins, timing
+from . import (
+    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, node_inputs,
+    retime, retime_ui, sidebar,
+)
+from .core import basis, checks, ffd, interpolation, joins, timing
 
 if "_RELOAD_ORDER" in locals():
     # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must re-run the
@@ -15,11 +18,12 @@ if "_RELOAD_ORDER" in locals():
         importlib.reload(_module)
 
 _RELOAD_ORDER = (
-    basis, checks, interpolation, joins, timing,
+    basis, checks, ffd, interpolation, joins, timing,
     anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui,
+    node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
-_MODULES = (sidebar, interpolate, interpolate_ui, retime, retime_ui)
+_MODULES = (sidebar, interpolate, interpolate_ui, retime, retime_ui, ffd_operators, ffd_ui)
 
 
 def register() -> None:

@@ -1,0 +1,470 @@
+"""The FFD operators: add a live Bernstein lattice to meshes, and reset, re-resolve, apply, bake
+and remove it.
+
+Every operator finds its work first and checks all of it (the objects, their modes, libraries,
+cages and meshes) before it changes anything, so a refusal leaves the file as it was. They act on
+the object named by ``target`` (for scripts) or, when that is empty, on the selected objects; a
+selected cage stands for the object it deforms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntVectorProperty, StringProperty
+
+from . import ffd_nodes, ffd_rig
+from .core import ffd
+
+BASES = (
+    ("BERNSTEIN", "Bernstein", "Sederberg–Parry: one Bernstein polynomial per axis, of the axis' "
+     "degree; smooth and global, every control point moves the whole mesh"),
+    ("BSPLINE", "B-Spline", "Uniform cubic B-spline per axis: smooth (C2) and local, each control "
+     "point moves only its neighbourhood (Bernstein below 4 points on an axis)"),
+    ("LINEAR", "Linear", "Trilinear between neighbouring control points: local, with creases"),
+)
+ORIENTATIONS = (
+    ("LOCAL", "Local Axes", "Fit the cage along the object's own axes"),
+    ("WORLD", "World Axes", "Fit the cage along the world axes (sheared in the object's space "
+     "when it is rotated and non-uniformly scaled)"),
+)
+OUTSIDE = (
+    ("CLAMP", "Clamp", "Outside the cage, hold the deformation of the cage's boundary (as Blender's "
+     "Lattice does)"),
+    ("EXTRAPOLATE", "Extrapolate", "Outside the cage, continue the Bernstein polynomials "
+     "(B-spline and linear always clamp)"),
+)
+
+#: Above this many control points the modifier costs more than Blender's own Lattice (measured:
+#: benchmarks/bench_ffd.py); the operator says so.
+COSTLY_POINTS = 6**3
+#: A flat selection gets this fraction of its largest extent as thickness (1e-3 for a point).
+_MIN_THICKNESS = 0.01
+
+
+class Refusal(Exception):
+    """A reason, in the user's words, why an operator does nothing."""
+
+
+def _divisions(value: Iterable[int]) -> tuple[int, int, int]:
+    degrees = tuple(int(item) for item in value)
+    if max(degrees) > ffd.MAX_DEGREE:
+        raise Refusal(
+            f"Divisions {degrees} are refused: at most {ffd.MAX_DEGREE} per axis. The modifier's "
+            f"cost grows with the control points: {(ffd.MAX_DEGREE + 1) ** 3} at {ffd.MAX_DEGREE}³ "
+            "already evaluate about 10× slower than Blender's Lattice"
+        )
+    return degrees
+
+
+class LatticeProperties:
+    """The options of a new FFD, shared by ``keyrig.ffd_add`` and the panel's settings."""
+
+    divisions: IntVectorProperty(
+        name="Divisions", size=3, default=(2, 2, 2), min=0, max=64, soft_max=6,
+        description="Degree per axis (s, t, u): the cage has (l+1)×(m+1)×(n+1) control points. "
+        f"At most {ffd.MAX_DEGREE}; 0 gives a single layer on that axis",
+    )
+    basis: EnumProperty(name="Basis", items=BASES, default="BERNSTEIN",
+                        description="The basis functions along each axis")
+    orientation: EnumProperty(name="Fit Along", items=ORIENTATIONS, default="LOCAL",
+                              description="The axes the cage is fitted along")
+    padding: FloatProperty(
+        name="Padding", default=0.05, min=0.0, soft_max=1.0, subtype="FACTOR",
+        description="Room around the mesh on each side, as a fraction of its size along each axis",
+    )
+    outside: EnumProperty(name="Outside", items=OUTSIDE, default="CLAMP",
+                          description="How points outside the cage deform")
+
+
+def _object(name: str) -> bpy.types.Object:
+    obj = bpy.data.objects.get(name)
+    if obj is None:
+        raise Refusal(f"There is no object called '{name}'")
+    return obj
+
+
+def _check_editable(obj: bpy.types.Object) -> None:
+    if obj.library is not None:
+        raise Refusal(f"'{obj.name}' is linked from '{obj.library.filepath}': make it local, or "
+                      "add a library override, first")
+    if obj.mode == "EDIT":
+        raise Refusal(f"'{obj.name}' is in Edit Mode: switch to Object Mode (Tab) first, so its "
+                      "edits are in the mesh")
+
+
+def _check_mesh_editable(obj: bpy.types.Object) -> None:
+    _check_editable(obj)
+    mesh = obj.data
+    if mesh.library is not None or mesh.override_library is not None:
+        raise Refusal(f"'{obj.name}' uses the mesh '{mesh.name}' from a library, which cannot be "
+                      "changed here: make it local first")
+
+
+def _positions(obj: bpy.types.Object) -> np.ndarray:
+    if obj.type != "MESH":
+        raise Refusal(f"'{obj.name}' is a {obj.type.lower().replace('_', ' ')}, not a mesh: the FFD "
+                      "deforms meshes only")
+    positions = ffd_rig.read_positions(obj.data)
+    if not len(positions):
+        raise Refusal(f"'{obj.name}' has no vertices: there is nothing to fit a cage to")
+    bad = np.flatnonzero(~np.isfinite(positions).all(axis=1))
+    if len(bad):
+        raise Refusal(f"'{obj.name}' has {len(bad)} vertices at non-finite positions (vertex "
+                      f"{bad[0]} is at {tuple(positions[bad[0]])}): fix them first")
+    return positions
+
+
+def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, padding: float,
+        orientation: str) -> ffd.Lattice:
+    """The lattice around `obj`'s vertices, in its local space, fitted along its own axes or
+    the world's; a flat mesh gets a thickness of 1% of its size."""
+    positions = _positions(obj)
+    transform = np.array(obj.matrix_world, dtype=np.float64)
+    if orientation == "WORLD":
+        if abs(np.linalg.det(transform[:3, :3])) < 1e-12:
+            raise Refusal(f"'{obj.name}' has a zero scale on some axis: its world-aligned box "
+                          "cannot be mapped back; fit along Local Axes instead")
+        positions = positions @ transform[:3, :3].T + transform[:3, 3]
+    extent = float(np.ptp(positions, axis=0).max())
+    thickness = _MIN_THICKNESS * extent if extent > 0 else 1e-3
+    lattice = ffd.fit_lattice(positions, degrees, basis, padding, min_thickness=thickness)
+    if orientation == "LOCAL":
+        return lattice
+    inverse = np.linalg.inv(transform)
+    origin = inverse[:3, :3] @ lattice.origin + inverse[:3, 3]
+    axes = lattice.axes @ inverse[:3, :3].T
+    return ffd.Lattice(origin, axes, degrees, basis)
+
+
+class _TargetProperties:
+    target: StringProperty(
+        name="Object", description="The object to work on, by name (for scripts); empty: the "
+        "selected objects (a selected cage stands for the object it deforms)",
+        options={"SKIP_SAVE"},
+    )
+
+
+def _selected(context: bpy.types.Context, target: str) -> list[bpy.types.Object]:
+    if target:
+        return [_object(target)]
+    objects = list(getattr(context, "selected_objects", None) or ())
+    active = getattr(context, "active_object", None)
+    if active is not None and active not in objects:
+        objects.append(active)
+    return objects
+
+
+def rigs(context: bpy.types.Context, target: str, modifier: str = "") -> list[ffd_rig.Rig]:
+    """The FFD rigs an operator acts on: the named or selected objects' KeyRig FFD modifiers, a
+    cage standing for its targets. Refuses when there is none."""
+    found: list[ffd_rig.Rig] = []
+    objects = _selected(context, target)
+    for obj in objects:
+        own = ffd_rig.find_modifier(obj, modifier)
+        for owner, item in [(obj, own)] if own is not None else ffd_rig.targets_of_cage(obj):
+            if all(rig.modifier != item for rig in found):
+                try:
+                    found.append(ffd_rig.Rig.of(owner, item))
+                except ValueError as error:
+                    raise Refusal(f"The KeyRig FFD of '{owner.name}' has a broken frame ({error})") from None
+    if not found:
+        names = ", ".join(f"'{obj.name}'" for obj in objects) or "nothing is selected"
+        raise Refusal(f"No KeyRig FFD to work on ({names}): select an object with a KeyRig FFD "
+                      "modifier, or its cage")
+    return found
+
+
+class _FFDOperator(_TargetProperties):
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        try:
+            message = self.run(context)
+        except Refusal as refusal:
+            self.report({"ERROR"}, f"{refusal}; nothing was changed")
+            return {"CANCELLED"}
+        self.report({"INFO"}, message)
+        return {"FINISHED"}
+
+    def run(self, context: bpy.types.Context) -> str:
+        raise NotImplementedError
+
+
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
+
+
+class KEYRIG_OT_ffd_add(LatticeProperties, _FFDOperator, bpy.types.Operator):
+    """Add a live Bernstein lattice (free-form deformation) to the selected meshes: a cage of
+    control points and a Geometry Nodes modifier that works without KeyRig"""
+
+    bl_idname = "keyrig.ffd_add"
+    bl_label = "Add FFD"
+
+    strength: FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
+                            description="How much of the deformation to apply")
+    vertex_group: StringProperty(name="Vertex Group",
+                                 description="Deform only by this vertex group's weights (empty: all vertices)")
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "divisions")
+        for name in ("basis", "orientation", "padding", "strength", "outside"):
+            layout.prop(self, name)
+        obj = context.active_object
+        if obj is not None and obj.type == "MESH":
+            layout.prop_search(self, "vertex_group", obj, "vertex_groups")
+        else:
+            layout.prop(self, "vertex_group")
+
+    def run(self, context: bpy.types.Context) -> str:
+        degrees = _divisions(self.divisions)
+        # A cage is never a target: a selected cage is there because its FFD was just added.
+        targets = [obj for obj in _selected(context, self.target) if not ffd_rig.targets_of_cage(obj)]
+        if not targets:
+            raise Refusal("Select a mesh object to add an FFD to")
+        meshes = [obj for obj in targets if obj.type == "MESH"]
+        if not meshes:
+            raise Refusal(f"'{targets[0].name}' is a {targets[0].type.lower()}, not a mesh: "
+                          "the FFD deforms meshes only")
+        plans = []
+        for obj in meshes:
+            _check_editable(obj)
+            if self.vertex_group and self.vertex_group not in obj.vertex_groups:
+                raise Refusal(f"'{obj.name}' has no vertex group '{self.vertex_group}'")
+            lattice = fit(obj, degrees, self.basis, self.padding, self.orientation)
+            plans.append((obj, lattice))
+        cage = None
+        for obj, lattice in plans:
+            cage = ffd_rig.add_cage(context, obj, lattice)
+            ffd_rig.add_modifier(obj, lattice, cage, self.strength, self.outside == "EXTRAPOLATE",
+                                 self.vertex_group)
+        for obj in context.view_layer.objects:
+            obj.select_set(False)
+        for obj, _lattice in plans:
+            ffd_rig.cage_of(ffd_rig.find_modifier(obj)).select_set(True)
+        context.view_layer.objects.active = cage
+        label = ffd_rig.Rig.of(plans[0][0], ffd_rig.find_modifier(plans[0][0])).label
+        skipped = len(targets) - len(meshes)
+        notes = [f"skipped {_plural(skipped, 'object')} that are not meshes"] if skipped else []
+        points = int(np.prod([degree + 1 for degree in degrees]))
+        if points > COSTLY_POINTS:
+            notes.append(f"{points} control points evaluate slower than Blender's own Lattice")
+        where = f"'{plans[0][0].name}' (cage '{cage.name}')" if len(plans) == 1 else _plural(len(plans), "object")
+        return f"Added a {label} FFD to {where}" + "".join(f"; {note}" for note in notes)
+
+
+class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
+    """Move every control point of the cage back to its rest position"""
+
+    bl_idname = "keyrig.ffd_reset"
+    bl_label = "Reset Cage"
+
+    def run(self, context: bpy.types.Context) -> str:
+        work = rigs(context, self.target)
+        for rig in work:
+            _check_cage(rig)
+            if rig.cage.data.shape_keys is not None:
+                raise Refusal(f"Cage '{rig.cage.name}' has shape keys, which would put its points "
+                              "back: reset or remove them in its Shape Keys instead")
+        for rig in work:
+            if rig.cage.mode == "EDIT":
+                _reset_edit_mesh(rig.cage)
+            else:
+                ffd_rig.write_positions(rig.cage.data, ffd_rig.cage_points(rig.cage)[1])
+        return f"Reset {_plural(len(work), 'cage')} to rest"
+
+
+def _check_cage(rig: ffd_rig.Rig) -> None:
+    problem = rig.cage_problem()
+    if problem is not None:
+        raise Refusal(f"The FFD of '{rig.obj.name}' cannot be used: {problem}")
+
+
+def _reset_edit_mesh(cage: bpy.types.Object) -> None:
+    import bmesh  # only here: Edit Mode data lives in a BMesh
+
+    mesh = bmesh.from_edit_mesh(cage.data)
+    layer = mesh.verts.layers.float_vector.get(ffd_nodes.REST_ATTRIBUTE)
+    for vertex in mesh.verts:
+        vertex.co = vertex[layer]
+    bmesh.update_edit_mesh(cage.data)
+
+
+class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
+    """Change the cage's number of control points, keeping the deformation: exactly, by Bernstein
+    degree elevation, when no axis gets fewer points; otherwise by a least-squares refit"""
+
+    bl_idname = "keyrig.ffd_set_resolution"
+    bl_label = "Set FFD Resolution"
+
+    divisions: IntVectorProperty(
+        name="Divisions", size=3, default=(3, 3, 3), min=0, max=64, soft_max=6,
+        description=f"The new degree per axis (at most {ffd.MAX_DEGREE}); raising a Bernstein "
+        "cage's degrees keeps its deformation exactly",
+    )
+
+    def run(self, context: bpy.types.Context) -> str:
+        degrees = _divisions(self.divisions)
+        work = rigs(context, self.target)
+        plans = []
+        for rig in work:
+            _check_cage(rig)
+            _check_editable(rig.cage)
+            if rig.cage.data.shape_keys is not None or len(rig.cage.modifiers):
+                raise Refusal(f"Cage '{rig.cage.name}' has shape keys or modifiers (hooks), which "
+                              "a new set of control points would lose")
+            points = ffd_rig.control_points(rig)
+            exact = rig.lattice.basis == "BERNSTEIN" and all(
+                new >= old for new, old in zip(degrees, rig.lattice.degrees))
+            if exact:
+                lattice = rig.lattice
+                for axis, degree in enumerate(degrees):
+                    lattice, points = ffd.elevate(lattice, points, axis, degree - lattice.degrees[axis])
+            else:
+                lattice = ffd.Lattice(rig.lattice.origin, rig.lattice.axes, degrees, rig.lattice.basis)
+                points = ffd.refit(rig.lattice, points, degrees)
+            plans.append((rig, lattice, points, exact))
+        deviations = []
+        for rig, lattice, points, exact in plans:
+            if not exact:
+                deviations.append(_refit_deviation(rig, lattice, points))
+            old_mesh = rig.cage.data
+            rig.cage.data = ffd_rig.new_cage_mesh(old_mesh.name, lattice, points)
+            if old_mesh.users == 0:
+                bpy.data.meshes.remove(old_mesh)
+            ffd_rig.switch_tree(rig.modifier, lattice)
+        label = ffd_rig.Rig.of(plans[0][0].obj, plans[0][0].modifier).label
+        where = f"'{work[0].obj.name}'" if len(work) == 1 else _plural(len(work), "object")
+        if not deviations:
+            return f"Set the FFD of {where} to {label} by exact degree elevation"
+        worst = max(deviations)
+        self.report({"WARNING"}, f"Fewer control points (or a B-spline or linear basis) can only "
+                    f"approximate the old deformation: the mesh moved by up to {worst:.4g}")
+        return f"Set the FFD of {where} to {label} by a least-squares refit"
+
+
+def _refit_deviation(rig: ffd_rig.Rig, lattice: ffd.Lattice, points: np.ndarray) -> float:
+    """How far the refit moves the mesh's vertices (at most 100,000 of them, evenly picked)."""
+    positions = ffd_rig.read_positions(rig.obj.data)
+    positions = positions[:: max(1, len(positions) // 100_000)]
+    before = ffd.deform(rig.lattice, ffd_rig.control_points(rig), positions)
+    after = ffd.deform(lattice, points, positions)
+    return float(np.abs(after - before).max()) if len(positions) else 0.0
+
+
+class _BakeOperator(_FFDOperator):
+    def baked(self, context: bpy.types.Context, allow_shape_keys: bool) -> list[tuple[ffd_rig.Rig, np.ndarray]]:
+        """Each rig with its mesh's positions as the FFD alone deforms them, all read before
+        anything is written."""
+        work = rigs(context, self.target)
+        for rig in work:
+            _check_mesh_editable(rig.obj)
+            if rig.cage is None:
+                raise Refusal(f"The FFD of '{rig.obj.name}' has no cage, so there is no deformation "
+                              "to bake: use Remove instead")
+            _check_cage(rig)
+            if not allow_shape_keys and rig.obj.data.shape_keys is not None:
+                raise Refusal(f"'{rig.obj.name}' has shape keys, which applying would flatten: use "
+                              "Bake to Shape Key instead")
+        results = []
+        for rig in work:
+            with ffd_rig.only_modifier(rig.obj, rig.modifier):
+                positions = ffd_rig.evaluated_positions(context, rig.obj)
+            if len(positions) != len(rig.obj.data.vertices):
+                raise Refusal(f"'{rig.obj.name}' evaluates to a different vertex count")
+            results.append((rig, positions))
+        return results
+
+    @staticmethod
+    def own_mesh(rig: ffd_rig.Rig) -> str:
+        """Give the object its own copy of a mesh other objects share, as Blender's own Apply
+        (single user) does, so the bake changes this object once and no other."""
+        mesh = rig.obj.data
+        if mesh.users <= 1:
+            return ""
+        rig.obj.data = mesh.copy()
+        return f"; '{rig.obj.name}' now has its own copy of the shared mesh '{mesh.name}'"
+
+
+class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
+    """Bake the FFD's deformation into the mesh, then remove the modifier and its cage"""
+
+    bl_idname = "keyrig.ffd_apply"
+    bl_label = "Apply FFD"
+
+    def run(self, context: bpy.types.Context) -> str:
+        results = self.baked(context, allow_shape_keys=False)
+        notes = ""
+        for rig, positions in results:
+            notes += self.own_mesh(rig)
+            ffd_rig.write_positions(rig.obj.data, positions)
+            ffd_rig.remove_rig(rig)
+        names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
+        return f"Applied the FFD to {names}{notes}"
+
+
+class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
+    """Bake the FFD's deformation into a new shape key (on the basis shape)"""
+
+    bl_idname = "keyrig.ffd_bake_shape_key"
+    bl_label = "Bake FFD to Shape Key"
+
+    name: StringProperty(name="Name", default="KeyRig FFD", description="The new shape key's name")
+    keep_modifier: BoolProperty(
+        name="Keep Modifier", default=False,
+        description="Keep the modifier and its cage (the new key then starts at value 0, so the "
+        "deformation is not doubled)",
+    )
+
+    def run(self, context: bpy.types.Context) -> str:
+        if not self.name.strip():
+            raise Refusal("The shape key needs a name")
+        results = self.baked(context, allow_shape_keys=True)
+        notes = ""
+        for rig, positions in results:
+            notes += self.own_mesh(rig)
+            if rig.obj.data.shape_keys is None:
+                rig.obj.shape_key_add(name="Basis", from_mix=False)
+            key = rig.obj.shape_key_add(name=self.name, from_mix=False)
+            key.points.foreach_set("co", np.asarray(positions, np.float32).ravel())
+            key.value = 0.0 if self.keep_modifier else 1.0
+            if not self.keep_modifier:
+                ffd_rig.remove_rig(rig)
+            rig.obj.data.update()
+        names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
+        return f"Baked the FFD of {names} to the shape key '{self.name}'{notes}"
+
+
+class KEYRIG_OT_ffd_remove(_FFDOperator, bpy.types.Operator):
+    """Remove the FFD modifier and its cage, leaving the mesh as it is without them"""
+
+    bl_idname = "keyrig.ffd_remove"
+    bl_label = "Remove FFD"
+
+    keep_cage: BoolProperty(name="Keep Cage", default=False,
+                            description="Keep the cage object (to reuse its shape)")
+
+    def run(self, context: bpy.types.Context) -> str:
+        work = rigs(context, self.target)
+        for rig in work:
+            _check_editable(rig.obj)
+        removed = [ffd_rig.remove_rig(rig, self.keep_cage) for rig in work]
+        cages = [name for name in removed if name]
+        names = ", ".join(f"'{rig.obj.name}'" for rig in work)
+        return f"Removed the FFD from {names}" + (f" and its cage {', '.join(cages)}" if cages else "")
+
+
+CLASSES = (
+    KEYRIG_OT_ffd_add,
+    KEYRIG_OT_ffd_reset,
+    KEYRIG_OT_ffd_set_resolution,
+    KEYRIG_OT_ffd_apply,
+    KEYRIG_OT_ffd_bake_shape_key,
+    KEYRIG_OT_ffd_remove,
+)
+register, unregister = bpy.utils.register_classes_factory(CLASSES)

@@ -1,0 +1,277 @@
+"""An FFD rig in Blender's data: a mesh object, its "KeyRig FFD" modifier, and the cage.
+
+The cage is a mesh object parented to the target with an identity transform, so its vertices are
+in the target's local space, the space the modifier works in. Its vertex (i·(m+1) + j)·(n+1) + k
+is control point P_ijk; the ``keyrig_rest`` attribute keeps each point's rest position, so an
+untouched cage has exactly zero displacement. The modifier's hidden frame inputs hold P0, S, T, U.
+
+This module only moves data: bulk reads and writes (``foreach_get``/``foreach_set`` on the
+position attribute), finding a rig again from an object, and the cage's construction. The maths is
+core/ffd's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from . import ffd_nodes, node_inputs
+from .core import ffd
+
+MODIFIER_NAME = "KeyRig FFD"
+
+
+def tag_of(tree: bpy.types.NodeTree | None) -> dict | None:
+    tag = tree.get(ffd_nodes.TAG) if tree is not None else None
+    tag = tag.to_dict() if tag is not None else None
+    return tag if tag is not None and tag.get("kind") == "modifier" else None
+
+
+def is_ffd(modifier: bpy.types.Modifier) -> bool:
+    """Whether a modifier is a KeyRig FFD: a Geometry Nodes modifier running a KeyRig group
+    (known by the group's tag, whatever the modifier or group is called)."""
+    return modifier.type == "NODES" and tag_of(modifier.node_group) is not None
+
+
+def ffd_modifiers(obj: bpy.types.Object) -> list[bpy.types.Modifier]:
+    return [modifier for modifier in obj.modifiers if is_ffd(modifier)]
+
+
+def find_modifier(obj: bpy.types.Object, name: str = "") -> bpy.types.Modifier | None:
+    """The KeyRig FFD modifier called `name`, or (no name) the active modifier if it is one,
+    else the first one."""
+    modifiers = ffd_modifiers(obj)
+    if name:
+        return next((modifier for modifier in modifiers if modifier.name == name), None)
+    active = obj.modifiers.active
+    if active is not None and is_ffd(active):
+        return active
+    return modifiers[0] if modifiers else None
+
+
+def cage_of(modifier: bpy.types.Modifier) -> bpy.types.Object | None:
+    return node_inputs.value(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.CAGE])
+
+
+def targets_of_cage(cage: bpy.types.Object) -> list[tuple[bpy.types.Object, bpy.types.Modifier]]:
+    """The (object, modifier) pairs whose KeyRig FFD uses `cage`."""
+    return [(obj, modifier) for obj in bpy.data.objects for modifier in ffd_modifiers(obj)
+            if cage_of(modifier) == cage]
+
+
+@dataclass
+class Rig:
+    """One KeyRig FFD as found in the data: the object, its modifier, the lattice the modifier's
+    frame inputs and group describe, and the cage (None when it was deleted or unset)."""
+
+    obj: bpy.types.Object
+    modifier: bpy.types.Modifier
+    lattice: ffd.Lattice
+    cage: bpy.types.Object | None
+
+    @classmethod
+    def of(cls, obj: bpy.types.Object, modifier: bpy.types.Modifier) -> Rig:
+        tree = modifier.node_group
+        tag = tag_of(tree)
+        ids = node_inputs.identifiers(tree)
+        origin = np.array(node_inputs.value(modifier, ids[ffd_nodes.ORIGIN]), dtype=np.float64)
+        axes = np.array([node_inputs.value(modifier, ids[name]) for name in ffd_nodes.AXES], dtype=np.float64)
+        lattice = ffd.Lattice(origin, axes, tuple(tag["degrees"]), tag["basis"])
+        return cls(obj, modifier, lattice, cage_of(modifier))
+
+    @property
+    def label(self) -> str:
+        counts = "×".join(str(count) for count in self.lattice.shape)
+        basis = self.lattice.basis.title().replace("Bspline", "B-spline")
+        return f"{counts} {basis}"
+
+    def cage_problem(self) -> str | None:
+        """Why the cage cannot drive the modifier, in the user's words, or None when it can."""
+        if self.cage is None:
+            return "its cage is missing (deleted, or not set): the modifier does nothing"
+        if self.cage.type != "MESH":
+            return f"its cage '{self.cage.name}' is not a mesh"
+        expected = int(np.prod(self.lattice.shape))
+        mesh = self.cage.data
+        if len(mesh.vertices) != expected:
+            return (f"its cage '{self.cage.name}' has {len(mesh.vertices)} vertices, not the "
+                    f"{expected} control points of a {self.label} lattice")
+        if ffd_nodes.REST_ATTRIBUTE not in mesh.attributes:
+            return f"its cage '{self.cage.name}' has lost its rest positions ({ffd_nodes.REST_ATTRIBUTE})"
+        return None
+
+
+# --- bulk data --------------------------------------------------------------------------------
+
+
+def read_vectors(collection, attribute: str, count: int) -> np.ndarray:
+    values = np.empty(count * 3, dtype=np.float32)
+    collection.foreach_get(attribute, values)
+    return values.reshape(count, 3).astype(np.float64)
+
+
+def read_positions(mesh: bpy.types.Mesh) -> np.ndarray:
+    """A mesh's vertex positions, (N, 3) float64, through the position attribute (the fast path:
+    ``vertices.foreach_get('co')`` costs ~60× more at a million vertices)."""
+    return read_vectors(mesh.attributes["position"].data, "vector", len(mesh.vertices))
+
+
+def write_positions(mesh: bpy.types.Mesh, positions: np.ndarray) -> None:
+    mesh.attributes["position"].data.foreach_set("vector", np.asarray(positions, np.float32).ravel())
+    mesh.update()
+
+
+def cage_points(cage: bpy.types.Object) -> tuple[np.ndarray, np.ndarray]:
+    """The cage's (positions, rest positions) from its original mesh data."""
+    mesh = cage.data
+    rest = read_vectors(mesh.attributes[ffd_nodes.REST_ATTRIBUTE].data, "vector", len(mesh.vertices))
+    return read_positions(mesh), rest
+
+
+def control_points(rig: Rig) -> np.ndarray:
+    """The cage's control points relative to the core's own rest cage: rest_points() plus each
+    point's displacement (position − stored rest), so an untouched cage is exactly at rest."""
+    positions, rest = cage_points(rig.cage)
+    return rig.lattice.rest_points() + (positions - rest)
+
+
+def evaluated_positions(context: bpy.types.Context, obj: bpy.types.Object) -> np.ndarray:
+    depsgraph = context.evaluated_depsgraph_get()
+    mesh = obj.evaluated_get(depsgraph).data
+    return read_positions(mesh)
+
+
+@contextmanager
+def only_modifier(obj: bpy.types.Object, modifier: bpy.types.Modifier) -> Iterator[None]:
+    """Within the block the object evaluates with `modifier` alone, on its basis shape: every
+    other modifier is switched off in the viewport and shape keys show the basis. Restored after,
+    whatever happens."""
+    saved = [(item, item.show_viewport) for item in obj.modifiers]
+    shape = (obj.show_only_shape_key, obj.active_shape_key_index)
+    try:
+        for item in obj.modifiers:
+            item.show_viewport = item == modifier
+        if obj.data.shape_keys is not None:
+            obj.show_only_shape_key, obj.active_shape_key_index = True, 0
+        yield
+    finally:
+        for item, shown in saved:
+            item.show_viewport = shown
+        obj.show_only_shape_key, obj.active_shape_key_index = shape
+
+
+# --- building a rig ---------------------------------------------------------------------------
+
+
+def cage_edges(shape: tuple[int, int, int]) -> np.ndarray:
+    """The lattice wireframe: each control point joined to its next neighbour on every axis."""
+    index = np.arange(int(np.prod(shape))).reshape(shape)
+    edges = [
+        np.stack([np.take(index, range(count - 1), axis), np.take(index, range(1, count), axis)],
+                 axis=-1).reshape(-1, 2)
+        for axis, count in enumerate(shape) if count > 1
+    ]
+    return np.concatenate(edges) if edges else np.empty((0, 2), dtype=np.intp)
+
+
+def new_cage_mesh(name: str, lattice: ffd.Lattice, points: np.ndarray | None = None) -> bpy.types.Mesh:
+    """A cage mesh for `lattice`: its rest points (stored in ``keyrig_rest`` too) moved to
+    `points` when given, and the wireframe edges."""
+    rest = np.asarray(lattice.rest_points(), dtype=np.float32)
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(len(rest))
+    edges = cage_edges(lattice.shape)
+    mesh.edges.add(len(edges))
+    mesh.edges.foreach_set("vertices", edges.astype(np.int32).ravel())
+    attribute = mesh.attributes.new(ffd_nodes.REST_ATTRIBUTE, "FLOAT_VECTOR", "POINT")
+    attribute.data.foreach_set("vector", rest.ravel())
+    moved = rest if points is None else np.asarray(points, dtype=np.float32)
+    write_positions(mesh, moved)
+    return mesh
+
+
+def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.Lattice) -> bpy.types.Object:
+    """A new cage object for `target`: drawn as an always-visible wireframe, not rendered,
+    parented to the target with an identity transform, in the target's collections."""
+    mesh = new_cage_mesh(f"{target.name} FFD Cage", lattice)
+    cage = bpy.data.objects.new(mesh.name, mesh)
+    collections = target.users_collection or (context.scene.collection,)
+    for collection in collections:
+        if collection.library is None:
+            collection.objects.link(cage)
+            break
+    else:
+        context.scene.collection.objects.link(cage)
+    cage.parent = target
+    cage.matrix_parent_inverse.identity()
+    cage.display_type = "WIRE"
+    cage.show_in_front = True
+    cage.hide_render = True
+    return cage
+
+
+def add_modifier(target: bpy.types.Object, lattice: ffd.Lattice, cage: bpy.types.Object,
+                 strength: float, extrapolate: bool, vertex_group: str) -> bpy.types.Modifier:
+    """The "KeyRig FFD" Geometry Nodes modifier on `target`, its group shared with every FFD of
+    the same degrees and basis."""
+    modifier = target.modifiers.new(MODIFIER_NAME, "NODES")
+    tree = ffd_nodes.modifier_tree(lattice.basis, lattice.degrees)
+    modifier.node_group = tree
+    set_frame(modifier, lattice)
+    ids = node_inputs.identifiers(tree)
+    node_inputs.set_value(modifier, ids[ffd_nodes.CAGE], cage)
+    node_inputs.set_value(modifier, ids[ffd_nodes.STRENGTH], float(strength))
+    node_inputs.set_value(modifier, ids[ffd_nodes.EXTRAPOLATE], bool(extrapolate))
+    if vertex_group:
+        node_inputs.use_attribute(modifier, ids[ffd_nodes.MASK], vertex_group)
+    target.modifiers.active = modifier
+    return modifier
+
+
+def set_frame(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:
+    ids = node_inputs.identifiers(modifier.node_group)
+    node_inputs.set_value(modifier, ids[ffd_nodes.ORIGIN], lattice.origin.tolist())
+    for name, axis in zip(ffd_nodes.AXES, lattice.axes):
+        node_inputs.set_value(modifier, ids[name], axis.tolist())
+
+
+def switch_tree(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:
+    """Give `modifier` the group for `lattice`'s degrees and basis, keeping every input's value
+    and attribute."""
+    old = modifier.node_group
+    values = node_inputs.snapshot(modifier)
+    modifier.node_group = ffd_nodes.modifier_tree(lattice.basis, lattice.degrees)
+    node_inputs.restore(modifier, values)
+    set_frame(modifier, lattice)
+    release_tree(old)
+
+
+def release_tree(tree: bpy.types.NodeTree | None) -> None:
+    """Remove a KeyRig group nobody uses any more, and then the KeyRig groups inside it that are
+    left unused: no orphaned trees pile up in the file."""
+    if tree is None or tree.users or ffd_nodes.TAG not in tree or tree.library is not None:
+        return
+    children = {node.node_tree for node in tree.nodes if node.type == "GROUP" and node.node_tree}
+    bpy.data.node_groups.remove(tree)
+    for child in children:
+        release_tree(child)
+
+
+def remove_rig(rig: Rig, keep_cage: bool = False) -> str | None:
+    """Remove the modifier (and its group when unused) and, unless kept or still used by another
+    FFD, the cage object and its mesh. Returns the removed cage's name."""
+    tree = rig.modifier.node_group
+    rig.obj.modifiers.remove(rig.modifier)
+    release_tree(tree)
+    cage = rig.cage
+    if keep_cage or cage is None or targets_of_cage(cage):
+        return None
+    name, mesh = cage.name, cage.data
+    bpy.data.objects.remove(cage)
+    if mesh is not None and mesh.users == 0:
+        bpy.data.meshes.remove(mesh)
+    return name

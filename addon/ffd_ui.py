@@ -1,0 +1,123 @@
+"""The FFD panel of the KeyRig tab (3D Viewport) and its settings.
+
+The panel shows the active object's KeyRig FFD (or, when a cage is active, the FFD it drives):
+its modifier's live inputs, a warning when the cage is missing or broken, and the reset,
+resolution, apply, bake and remove buttons; below, the options and button for a new FFD.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+import bpy
+from bpy.props import IntVectorProperty
+
+from . import ffd_nodes, ffd_rig, node_inputs, sidebar
+from .core import ffd
+from .ffd_operators import (
+    KEYRIG_OT_ffd_add,
+    KEYRIG_OT_ffd_apply,
+    KEYRIG_OT_ffd_bake_shape_key,
+    KEYRIG_OT_ffd_remove,
+    KEYRIG_OT_ffd_reset,
+    KEYRIG_OT_ffd_set_resolution,
+    LatticeProperties,
+)
+
+#: Characters per line of a wrapped warning in the sidebar at its default width.
+_WRAP = 38
+
+
+class KEYRIG_PG_ffd(LatticeProperties, bpy.types.PropertyGroup):
+    """The FFD panel's options for new lattices, and the resolution its button sets."""
+
+    resolution: IntVectorProperty(
+        name="Resolution", size=3, default=(3, 3, 3), min=0, max=64, soft_max=6,
+        description=f"Degrees per axis for Set Resolution (at most {ffd.MAX_DEGREE})",
+    )
+
+
+def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
+    """The FFD the panel shows: the active object's own, or the one its cage drives."""
+    obj = context.active_object
+    if obj is None:
+        return None
+    modifier = ffd_rig.find_modifier(obj)
+    pairs = [(obj, modifier)] if modifier is not None else ffd_rig.targets_of_cage(obj)
+    if not pairs:
+        return None
+    try:
+        return ffd_rig.Rig.of(*pairs[0])
+    except ValueError:
+        return None
+
+
+def _warning(layout: bpy.types.UILayout, text: str) -> None:
+    column = layout.column(align=True)
+    column.alert = True
+    for index, line in enumerate(textwrap.wrap(text, _WRAP)):
+        column.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
+
+
+def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.Rig) -> None:
+    modifier = rig.modifier
+    ids = node_inputs.identifiers(modifier.node_group)
+    box = layout.box()
+    box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
+    problem = rig.cage_problem()
+    if problem is not None:
+        _warning(box, f"The FFD {problem}.")
+    column = box.column()
+    column.use_property_split = True
+    node_inputs.draw(column, modifier, ids[ffd_nodes.CAGE], text="Cage")
+    node_inputs.draw(column, modifier, ids[ffd_nodes.STRENGTH], text="Strength", slider=True)
+    node_inputs.draw_with_attribute(column, modifier, ids[ffd_nodes.MASK], "Mask", "Vertex Group")
+    if rig.lattice.basis == "BERNSTEIN":
+        node_inputs.draw(column, modifier, ids[ffd_nodes.EXTRAPOLATE], text="Extrapolate Outside")
+    row = box.row(align=True)
+    _button(row, KEYRIG_OT_ffd_reset, rig, icon="LOOP_BACK")
+    _button(row, KEYRIG_OT_ffd_remove, rig, text="Remove", icon="X")
+    row = box.row(align=True)
+    _button(row, KEYRIG_OT_ffd_apply, rig, text="Apply", icon="CHECKMARK")
+    _button(row, KEYRIG_OT_ffd_bake_shape_key, rig, text="Bake Shape Key", icon="SHAPEKEY_DATA")
+    column = box.column(align=True)
+    column.prop(settings, "resolution")
+    button = _button(column, KEYRIG_OT_ffd_set_resolution, rig, text="Set Resolution",
+                     icon="MOD_SUBSURF")
+    button.divisions = settings.resolution
+
+
+def _button(layout: bpy.types.UILayout, operator: type, rig: ffd_rig.Rig, **options):
+    button = layout.operator(operator.bl_idname, **options)
+    button.target = rig.obj.name
+    return button
+
+
+def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd) -> None:
+    column = layout.column()
+    column.use_property_split = True
+    column.prop(settings, "divisions")
+    for name in ("basis", "orientation", "padding", "outside"):
+        column.prop(settings, name)
+    button = layout.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
+    for name in ("divisions", "basis", "orientation", "padding", "outside"):
+        setattr(button, name, getattr(settings, name))
+
+
+class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = sidebar.CATEGORY
+    bl_label = "FFD"
+    bl_parent_id = sidebar.KEYRIG_PT_view_3d.__name__
+
+    def draw(self, context: bpy.types.Context) -> None:
+        settings = context.scene.keyrig_ffd
+        rig = active_rig(context)
+        if rig is not None:
+            _draw_rig(self.layout, settings, rig)
+        _draw_new(self.layout, settings)
+
+
+CLASSES = (KEYRIG_PG_ffd, KEYRIG_PT_view_3d_ffd)
+register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_ffd", KEYRIG_PG_ffd, "KeyRig FFD")
