@@ -116,7 +116,10 @@ def read_vectors(collection, attribute: str, count: int) -> np.ndarray:
 
 def read_positions(mesh: bpy.types.Mesh) -> np.ndarray:
     """A mesh's vertex positions, (N, 3) float64, through the position attribute (the fast path:
-    ``vertices.foreach_get('co')`` costs ~60× more at a million vertices)."""
+    ``vertices.foreach_get('co')`` costs ~60× more at a million vertices). A mesh without
+    vertices has no position attribute."""
+    if not len(mesh.vertices):
+        return np.empty((0, 3))
     return read_vectors(mesh.attributes["position"].data, "vector", len(mesh.vertices))
 
 
