@@ -1,5 +1,6 @@
-"""Run in a fresh interpreter by test_native_output.py: every interpolator's keys, saved, must
-evaluate identically once KeyRig is uninstalled and the file is opened again.
+"""Run in a fresh interpreter by test_native_output.py: every interpolator's keys and a mesh under
+a moved FFD cage, saved, must evaluate identically once KeyRig is uninstalled and the file is
+opened again.
 
 Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
 """
@@ -12,6 +13,7 @@ import bpy
 import numpy as np
 
 from installed import user_repository
+from test_ffd_modifier import cloud, evaluated, mesh_object, move_cage
 from test_interpolate import CASES, FRAMES, key_ball
 
 MODULE = "bl_ext.user_default.keyrig"
@@ -45,6 +47,12 @@ def main(zip_path: str, blend_path: str) -> None:
         key_ball(keyrig, name)
         assert bpy.ops.keyrig.interpolate(scope="OBJECTS", **case) == {"FINISHED"}, name
     written = evaluations()
+    names = [f"Deformed {basis}" for basis in ("BERNSTEIN", "BSPLINE", "LINEAR")]
+    for name in names:
+        mesh_object(name, cloud())
+        assert bpy.ops.keyrig.ffd_add(divisions=(2, 3, 4), basis=name.split()[1]) == {"FINISHED"}
+        move_cage(bpy.context.active_object, seed=len(name))
+    meshes = {name: evaluated(bpy.data.objects[name]) for name in names}
     bpy.ops.wm.save_as_mainfile(filepath=blend_path)
     bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
     assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
@@ -53,7 +61,10 @@ def main(zip_path: str, blend_path: str) -> None:
     assert reopened.keys() == written.keys() and len(written) == 2 * len(CASES), sorted(reopened)
     for key, values in written.items():
         assert reopened[key] == values, key
-    print(f"native output: {len(written)} F-curves evaluate identically without KeyRig")
+    for name, positions in meshes.items():
+        again = evaluated(bpy.data.objects[name])
+        assert (again == positions).all() and abs(again - cloud()).max() > 1e-3, name
+    print(f"native output: {len(written)} F-curves and {len(meshes)} FFD meshes evaluate identically without KeyRig")
 
 
 if __name__ == "__main__":
