@@ -20,4 +20,4 @@ def median_seconds(function: Callable[[], object], repeat: int = 7) -> float:
 
 def print_ratio(name: str, seconds: float, floor_name: str, floor_seconds: float) -> None:
     """One result line: the case's median time and its ratio to the floor measured in the same run."""
-    print(f"  {name:<44} {seconds * 1e3:9.2f} ms   {seconds / floor_seconds:8.1f}x {floor_name}")
+    print(f"  {name:<44} {seconds * 1e3:9.2f} ms   {seconds / floor_seconds:8.2f}x {floor_name}")
