@@ -54,7 +54,7 @@ demo: build
 
 # The README's pictures are the demo's own output, so they never go stale.
 pictures: demo
-	cp out/basis-functions.png out/interpolators.png out/retiming.png docs/images/
+	cp out/basis-functions.png out/interpolators.png out/retiming.png out/ffd.png docs/images/
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)

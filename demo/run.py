@@ -3,8 +3,10 @@
 Installs the KeyRig built from this checkout into a private Blender user folder, then writes:
 - ``basis-functions.png``: every basis family of the shared basis module;
 - ``demo.blend``: a bouncing ball per interpolator, side by side, and three retimed balls behind;
+  its scene "FFD" holds Suzanne bent by the notes' (2, 3, 4) Bernstein lattice;
 - ``interpolators.png``: each ball's height as Blender evaluates it;
-- ``retiming.png``: a ball converted from 24 to 30 fps and one slowed in with pins, in real time.
+- ``retiming.png``: a ball converted from 24 to 30 fps and one slowed in with pins, in real time;
+- ``ffd.png``: the FFD scene rendered with Cycles on the CPU.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ def main(argv: list[str] | None = None) -> None:
     import bpy
 
     from basis_plot import plot_basis_functions
+    from ffd import build_ffd_scene, render_ffd
     from interpolators import build_balls, plot_interpolators
     from retiming import build_retimed_balls, plot_retiming
 
@@ -36,11 +39,13 @@ def main(argv: list[str] | None = None) -> None:
     balls = build_balls(keyrig)
     retimed = build_retimed_balls(keyrig)
     bpy.context.scene.frame_end = 60
+    ffd_scene = build_ffd_scene(keyrig)
     args.out.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.save_as_mainfile(filepath=str(args.out / "demo.blend"))
     print(args.out / "demo.blend")
     print(plot_interpolators(keyrig, balls, args.out / "interpolators.png"))
     print(plot_retiming(keyrig, retimed, args.out / "retiming.png"))
+    print(render_ffd(ffd_scene, args.out / "ffd.png"))
 
 
 if __name__ == "__main__":
