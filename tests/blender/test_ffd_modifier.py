@@ -384,3 +384,22 @@ def test_a_selected_cage_stands_for_its_object(keyrig, scene, run) -> None:
     assert bpy.context.active_object == cage_of(keyrig, obj)
     assert run("ffd_reset")[0] == {"FINISHED"}
     assert np.abs(evaluated(obj) - original(obj)).max() <= 1e-6
+
+
+def test_a_hooked_cage_deforms_live(keyrig, scene, run) -> None:
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(1, 1, 1))[0] == {"FINISHED"}
+    cage = cage_of(keyrig, obj)
+    handle = bpy.data.objects.new("Handle", None)
+    scene.collection.objects.link(handle)
+    handle.parent = cage
+    hook = cage.modifiers.new("Hook", "HOOK")
+    hook.object = handle
+    hook.vertex_indices_set([7])  # the (1, 1, 1) corner
+    bpy.context.view_layer.update()
+    assert np.abs(evaluated(obj) - original(obj)).max() <= 1e-6
+    handle.location = (0.0, 0.0, 0.8)
+    bpy.context.view_layer.update()
+    points = original(cage)
+    points[7, 2] += 0.8
+    assert np.abs(evaluated(obj) - reference(keyrig, obj, (1, 1, 1), "BERNSTEIN", points)).max() <= 1e-5
