@@ -5,8 +5,8 @@ This file only wires modules together: each module registers and unregisters its
 
 import importlib
 
-from . import anim_data, interpolate, interpolate_ui, retime, retime_ui, sidebar
-from .core import basis, checks, interpolation, joins, timing
+from . import anim_data, interpolate, interpolate_ui, preset_library, retime, retime_ui, sidebar
+from .core import basis, checks, interpolation, joins, presets, timing
 
 if "_RELOAD_ORDER" in locals():
     # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must re-run the
@@ -15,11 +15,11 @@ if "_RELOAD_ORDER" in locals():
         importlib.reload(_module)
 
 _RELOAD_ORDER = (
-    basis, checks, interpolation, joins, timing,
-    anim_data, sidebar, interpolate, interpolate_ui, retime, retime_ui,
+    basis, checks, interpolation, joins, timing, presets,
+    anim_data, sidebar, preset_library, interpolate, interpolate_ui, retime, retime_ui,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
-_MODULES = (sidebar, interpolate, interpolate_ui, retime, retime_ui)
+_MODULES = (sidebar, preset_library, interpolate, interpolate_ui, retime, retime_ui)
 
 
 def register() -> None:
