@@ -3,7 +3,7 @@
 The operator gathers F-curves (selected keys in an animation editor, or the selected objects'
 animation), reads them in bulk, lets ``core.interpolation`` plan every new key, and only when every
 curve planned without error writes them all back.  The panel's settings and the operator share one
-set of property definitions (``InterpolationProperties``).
+set of property definitions (``InterpolationProperties``), and so one preset family.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import anim_data
+from . import anim_data, preset_library
 from .core import interpolation
 
 MODES = (
@@ -149,6 +149,9 @@ OPTION_NAMES = tuple(InterpolationProperties.__annotations__)
 # threes is a Stepped F-Modifier the operator adds, not a key change.
 _CORE_OPTIONS = tuple(name for name in OPTION_NAMES if name not in {"mode", "step_every"})
 
+#: Interpolation presets set the mode and its options, in the Interpolate panel and the operator.
+PRESETS = preset_library.Family("interpolation", "Interpolation", settings="keyrig_interpolation", keys=OPTION_NAMES)
+
 
 def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties, mode: str) -> None:
     """Lay out the options that matter for ``mode`` (redo panel and sidebar alike), greying out
@@ -179,12 +182,13 @@ def _set_stepped_modifier(fcurve: bpy.types.FCurve, every: int, first_frame: flo
         modifier.frame_offset = first_frame
 
 
-class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
+class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperator, bpy.types.Operator):
     """Write the chosen interpolator's curve as native Blender keys"""
 
     bl_idname = "keyrig.interpolate"
     bl_label = "Interpolate Keys"
     bl_options = {"REGISTER", "UNDO"}
+    preset_family = PRESETS
 
     scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="Which keys to change")
 
@@ -211,6 +215,8 @@ class KEYRIG_OT_interpolate(InterpolationProperties, bpy.types.Operator):
         return interpolation.Options(**values)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
+        if not self.apply_preset():
+            return {"CANCELLED"}
         curves, whole_curves, problem = anim_data.gather(context, self.scope)
         if curves is None:
             self.report({"ERROR"}, f"Nothing to interpolate: {problem}")

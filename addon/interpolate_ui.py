@@ -1,7 +1,8 @@
 """The Interpolate panel of the KeyRig tab (Graph Editor and Dope Sheet) and its settings.
 
 One button per interpolator applies it to the selected keys with the options kept in the
-scene's ``keyrig_interpolation`` settings; each family's options sit in a closed sub-panel.
+scene's ``keyrig_interpolation`` settings; each family's options sit in a closed sub-panel, and
+interpolation presets set them from the panel's header.
 The Graph Editor also shows the continuity of the active F-curve's joins.
 """
 
@@ -9,9 +10,9 @@ from __future__ import annotations
 
 import bpy
 
-from . import anim_data, sidebar
+from . import anim_data, preset_library, sidebar
 from .core import joins
-from .interpolate import MODES, OPTION_NAMES, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
+from .interpolate import MODES, OPTION_NAMES, PRESETS, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
 
 # Modes whose options get a sub-panel, in button order.
 _OPTION_PANELS = ("CATMULL_ROM", "NATURAL", "STEPPED", "EASE", "TANGENT", "TCB")
@@ -30,6 +31,9 @@ class _InterpolatePanel:
     bl_region_type = "UI"
     bl_category = sidebar.CATEGORY
     bl_label = "Interpolate"
+
+    def draw_header_preset(self, context: bpy.types.Context) -> None:
+        preset_library.draw_presets(self.layout, PRESETS)
 
     def draw(self, context: bpy.types.Context) -> None:
         settings = _settings(context)
@@ -121,7 +125,7 @@ def _panel_classes() -> tuple[type, ...]:
     return tuple(classes)
 
 
-CLASSES = (KEYRIG_PG_interpolation, *_panel_classes())
+CLASSES = (KEYRIG_PG_interpolation, preset_library.menu(PRESETS), *_panel_classes())
 
 
 register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_interpolation", KEYRIG_PG_interpolation, "KeyRig Interpolation")
