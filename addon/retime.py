@@ -3,7 +3,8 @@
 Each builds a time map (``core.retime``), maps the keys of the F-curves in scope through it
 (handles keep their slopes in value per second), and, for the whole scene, the markers, frame and
 preview ranges, NLA strips and the scene's frame rate.  Everything is computed before anything is
-written: one refused curve (keys that would collide) cancels the whole operation.
+written: one refused curve (keys that would collide) cancels the whole operation.  Each takes a
+retime preset by name (``preset=``): the shipped ones are the common frame-rate conversions.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, StringProperty
 
-from . import anim_data
+from . import anim_data, preset_library
 from .core import timing
 from .core.interpolation import Keys
 
@@ -32,6 +33,11 @@ SUBFRAMES = (
     ("SNAP_KEEP_COLLIDING", "Snap, Keep Collisions", "Round keys to whole frames, but leave keys that "
      "would land on one frame where they are, and report them"),
 )
+
+
+#: Retime presets hold the Retime panel's settings, pins aside; each operator takes the ones it has.
+PRESETS = preset_library.Family("retime", "Retime", settings="keyrig_retime", keys=(
+    "scope", "subframes", "exclude", "factor", "pivot", "fps_from", "fps_to", "ease"))
 
 
 class KEYRIG_PG_retime_pin(bpy.types.PropertyGroup):
@@ -67,8 +73,9 @@ class _Work:
     deviation: float = 0.0
 
 
-class _RetimeOperator(RetimeProperties):
+class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
     bl_options = {"REGISTER", "UNDO"}
+    preset_family = PRESETS
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
@@ -108,6 +115,8 @@ class _RetimeOperator(RetimeProperties):
         return work
 
     def execute(self, context: bpy.types.Context) -> set[str]:
+        if not self.apply_preset():
+            return {"CANCELLED"}
         try:
             time_map = self.time_map(context)
         except ValueError as error:
@@ -190,7 +199,11 @@ class KEYRIG_OT_retime_scale(_RetimeOperator, bpy.types.Operator):
     pivot: FloatProperty(name="Pivot", default=1.0, description="The frame that stays where it is")
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
-        self.pivot = context.scene.frame_current
+        # The current frame is the pivot unless the button or the preset gives one.
+        if not self.apply_preset():
+            return {"CANCELLED"}
+        if not self.properties.is_property_set("pivot", ghost=False):
+            self.pivot = context.scene.frame_current
         return self.execute(context)
 
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
@@ -210,8 +223,12 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
                           description="The rate to convert to; Whole Scene also sets the scene's frame rate")
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
-        render = context.scene.render
-        self.fps_from = render.fps / render.fps_base
+        # The scene's rate is the rate converted from unless the button or the preset gives one.
+        if not self.apply_preset():
+            return {"CANCELLED"}
+        if not self.properties.is_property_set("fps_from", ghost=False):
+            render = context.scene.render
+            self.fps_from = render.fps / render.fps_base
         return self.execute(context)
 
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:

@@ -1,5 +1,6 @@
 """The Retime panel of the KeyRig tab (Dope Sheet and Graph Editor) and its settings: scale, frame
-rate presets with real names, an editable list of retime pins, and the resulting duration."""
+rate conversions with real names (the shipped retime presets), an editable list of retime pins,
+the resulting duration, and retime presets in the panel's header."""
 
 from __future__ import annotations
 
@@ -7,9 +8,10 @@ import bpy
 import numpy as np
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import sidebar
-from .core import timing
+from . import preset_library, sidebar
+from .core import presets, timing
 from .retime import (
+    PRESETS,
     SCOPES,
     SUBFRAMES,
     KEYRIG_OT_retime_fps,
@@ -18,16 +20,23 @@ from .retime import (
     KEYRIG_PG_retime_pin,
 )
 
-#: (from, to, label): the conversions animators ask for, by their real names.
-FPS_PRESETS = (
-    (24.0, 29.97, "Film 24 → NTSC 29.97"),
-    (24.0, 30.0, "Film 24 → 30"),
-    (24.0, 25.0, "Film 24 → PAL 25"),
-    (25.0, 24.0, "PAL 25 → Film 24"),
-    (30.0, 29.97, "30 → NTSC 29.97"),
-    (60.0, 24.0, "60 → Film 24"),
-    (120.0, 24.0, "120 → Film 24"),
-)
+
+def fps_presets() -> list[str]:
+    """The names of the shipped retime presets that convert a frame rate: the conversions animators
+    ask for (Film 24 to NTSC 29.97, ...), one button each in the panel and the Key menu."""
+    schema = preset_library.settings_schema(PRESETS)
+    names = []
+    for entry in preset_library.library(PRESETS).entries():
+        if not entry.shipped:
+            continue
+        try:
+            values = presets.read(entry.path, schema, shipped=True).values
+        except ValueError:
+            # Drawing must never raise; the tests keep every shipped preset valid.
+            continue
+        if {"fps_from", "fps_to"} <= values.keys():
+            names.append(entry.name)
+    return names
 
 
 class KEYRIG_PG_retime(bpy.types.PropertyGroup):
@@ -123,6 +132,9 @@ class _RetimePanel:
     bl_category = sidebar.CATEGORY
     bl_label = "Retime"
 
+    def draw_header_preset(self, context: bpy.types.Context) -> None:
+        preset_library.draw_presets(self.layout, PRESETS)
+
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         settings = _settings(context)
@@ -146,10 +158,10 @@ class _RetimePanel:
         box = layout.box()
         box.label(text="Frame Rate", icon="TIME")
         grid = box.grid_flow(columns=2, even_columns=True, align=True)
-        for fps_from, fps_to, label in FPS_PRESETS:
-            button = grid.operator(KEYRIG_OT_retime_fps.bl_idname, text=label)
+        for name in fps_presets():
+            button = grid.operator(KEYRIG_OT_retime_fps.bl_idname, text=name)
             _copy(button, settings)
-            button.fps_from, button.fps_to = fps_from, fps_to
+            button.preset = name
         row = box.row(align=True)
         row.prop(settings, "fps_from")
         row.prop(settings, "fps_to")
@@ -195,9 +207,8 @@ class KEYRIG_MT_retime(bpy.types.Menu):
         layout = self.layout
         layout.operator(KEYRIG_OT_retime_scale.bl_idname, text="Scale Timing")
         layout.separator()
-        for fps_from, fps_to, label in FPS_PRESETS:
-            button = layout.operator(KEYRIG_OT_retime_fps.bl_idname, text=label)
-            button.fps_from, button.fps_to = fps_from, fps_to
+        for name in fps_presets():
+            layout.operator(KEYRIG_OT_retime_fps.bl_idname, text=name).preset = name
 
 
 def _draw_key_menu(self, context: bpy.types.Context) -> None:
@@ -216,7 +227,7 @@ def _panel_classes() -> tuple[type, ...]:
 
 
 CLASSES = (KEYRIG_PG_retime, KEYRIG_UL_retime_pins, KEYRIG_OT_retime_pin_add, KEYRIG_OT_retime_pin_remove,
-           KEYRIG_MT_retime, *_panel_classes())
+           KEYRIG_MT_retime, preset_library.menu(PRESETS), *_panel_classes())
 _register, _unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_retime", KEYRIG_PG_retime, "KeyRig Retime")
 
 

@@ -33,8 +33,11 @@ def test_every_button_passes_real_operator_properties(keyrig, scene, space) -> N
     for idname, text, icon, button in buttons:
         properties = _rna_properties(idname)
         assert set(vars(button)) <= set(properties.keys()), (idname, vars(button))
-    presets = [text for idname, text, _, _ in buttons if idname == "keyrig.retime_fps" and "→" in text]
-    assert "Film 24 → NTSC 29.97" in presets and len(presets) == len(keyrig.retime_ui.FPS_PRESETS)
+    # One button per shipped frame-rate preset, named and applied by the preset.
+    presets = [(text, button.preset) for idname, text, _, button in buttons
+               if idname == "keyrig.retime_fps" and "preset" in vars(button)]
+    assert [text for text, _ in presets] == keyrig.retime_ui.fps_presets()
+    assert all(text == preset for text, preset in presets) and "Film 24 to NTSC 29.97" in dict(presets)
     (pins_button,) = [button for idname, _, _, button in buttons if idname == "keyrig.retime_pins"]
     assert [(pin.old, pin.new) for pin in pins_button.pins] == [(1.0, 1.0), (12.0, 18.0)]
     assert layout.calls["template_list"] == [("KEYRIG_UL_retime_pins", settings, "pins", settings, "active_pin")]
@@ -79,6 +82,6 @@ def test_key_menus_offer_the_retime_commands(keyrig, scene) -> None:
     bpy.types.KEYRIG_MT_retime.draw(SimpleNamespace(layout=layout), bpy.context)
     buttons = layout.calls["operator"]
     assert [text for _, text, _, _ in buttons][0] == "Scale Timing"
+    assert [text for _, text, _, _ in buttons[1:]] == keyrig.retime_ui.fps_presets()
     for idname, text, _, button in buttons[1:]:
-        assert idname == "keyrig.retime_fps" and "→" in text
-        assert set(vars(button)) == {"fps_from", "fps_to"}
+        assert idname == "keyrig.retime_fps" and vars(button) == {"preset": text}
