@@ -52,6 +52,11 @@ def expected_classes(package) -> set[str]:
     }
 
 
+def interpolation_settings() -> dict:
+    settings = bpy.context.scene.keyrig_interpolation
+    return {name: getattr(settings, name) for name in settings.bl_rna.properties.keys() if name != "rna_type"}
+
+
 def check(condition: bool, message: str) -> None:
     if not condition:
         raise SystemExit(f"lifecycle check failed: {message}")
@@ -71,9 +76,19 @@ def main(zip_path: str) -> None:
         expected = expected_classes(package)
         check(keyrig_classes() == expected, f"cycle {cycle}: registered {keyrig_classes()}, expected {expected}")
         check(bool(keyrig_leftovers()), f"cycle {cycle}: no scene settings or menu entries registered")
+        check({family.id for family in package.preset_library.families()} == {"interpolation", "retime"},
+              f"cycle {cycle}: preset families {package.preset_library.families()}")
+        if cycle == 1:
+            # A user preset saved now must outlive both disables and the reload below.
+            bpy.context.scene.keyrig_interpolation.tension = 0.375
+            bpy.context.scene.keyrig_interpolation.mode = "TCB"
+            saved = interpolation_settings()
+            check(bpy.ops.keyrig.preset_add(family="interpolation", name="Lifecycle") == {"FINISHED"},
+                  "saving a user preset failed")
         addon_utils.disable(MODULE, default_set=True, handle_error=None)
         check(not keyrig_classes(), f"cycle {cycle}: left registered after disable: {keyrig_classes()}")
         check(not keyrig_leftovers(), f"cycle {cycle}: left behind: {keyrig_leftovers()}")
+        check(not package.preset_library.families(), f"cycle {cycle}: preset families left registered")
         check(handler_counts() == handlers_before, f"cycle {cycle}: handlers leaked")
 
     # A reload re-runs the package's code, sub-modules included, and it must still register cleanly.
@@ -82,6 +97,10 @@ def main(zip_path: str) -> None:
     check(package.sidebar.KEYRIG_PT_graph_editor is not panel_before, "reload did not reload sub-modules")
     addon_utils.enable(MODULE, default_set=True, handle_error=None)
     check(keyrig_classes() == expected_classes(package), "not everything registered after reload")
+    check("Lifecycle" in package.preset_library.names("interpolation"), "the user preset did not survive")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    check(bpy.ops.keyrig.preset_apply(family="interpolation", name="Lifecycle") == {"FINISHED"}, "applying failed")
+    check(interpolation_settings() == saved, f"the user preset read back as {interpolation_settings()}, not {saved}")
     addon_utils.disable(MODULE, default_set=True, handle_error=None)
     check(not keyrig_classes(), "left registered after reload and disable")
     check(not keyrig_leftovers(), f"left behind after reload: {keyrig_leftovers()}")
