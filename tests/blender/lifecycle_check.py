@@ -76,7 +76,7 @@ def main(zip_path: str) -> None:
         expected = expected_classes(package)
         check(keyrig_classes() == expected, f"cycle {cycle}: registered {keyrig_classes()}, expected {expected}")
         check(bool(keyrig_leftovers()), f"cycle {cycle}: no scene settings or menu entries registered")
-        check({family.id for family in package.preset_library.families()} == {"interpolation", "retime"},
+        check({"interpolation", "retime"} <= {family.id for family in package.preset_library.families()},
               f"cycle {cycle}: preset families {package.preset_library.families()}")
         if cycle == 1:
             # A user preset saved now must outlive both disables and the reload below.

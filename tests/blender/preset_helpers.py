@@ -14,6 +14,7 @@ import pytest
 from conftest import ROOT
 from core import presets
 
+# The families the generic preset tests cover (RNA validation, applying to the panel settings, menus).
 FAMILIES = ("interpolation", "retime")
 
 

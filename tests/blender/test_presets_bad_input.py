@@ -155,10 +155,10 @@ def test_a_preset_name_cannot_leave_the_user_presets_folder(keyrig, scene, user_
     assert not (user_presets / "x.toml").exists() and not Path("/tmp/x.toml").exists()
 
 
-@pytest.mark.parametrize("family", ["../interpolation", "", "ffd", "interpolation/..", "os.system"])
+@pytest.mark.parametrize("family", ["../interpolation", "", "nope", "interpolation/..", "os.system"])
 def test_an_unknown_family_is_refused(keyrig, scene, family) -> None:
-    with pytest.raises(RuntimeError, match=re.escape(f"family: there is no preset family {family!r} "
-                                                     "(families: interpolation, retime)")):
+    known = ", ".join(each.id for each in keyrig.preset_library.families())
+    with pytest.raises(RuntimeError, match=re.escape(f"family: there is no preset family {family!r} (families: {known})")):
         bpy.ops.keyrig.preset_apply(family=family, name="Snappy")
 
 

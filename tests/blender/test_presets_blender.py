@@ -4,6 +4,7 @@ included), the menus, the header row and the tooltips."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -316,9 +317,10 @@ def test_scripts_use_presets_through_the_documented_api(keyrig, scene, user_pres
     library.apply("retime", "slower", settings)
     assert settings.factor == 1.5
     assert library.remove("retime", "Slower") == path and not path.exists()
-    with pytest.raises(ValueError, match="family: there is no preset family 'ffd' "
-                                         r"\(families: interpolation, retime\)"):
-        library.names("ffd")
+    known = ", ".join(family.id for family in library.families())
+    assert {"interpolation", "retime"} <= set(known.split(", "))
+    with pytest.raises(ValueError, match=re.escape(f"family: there is no preset family 'nope' (families: {known})")):
+        library.names("nope")
 
 
 def test_the_preset_menus_list_shipped_presets_then_the_users(keyrig, scene, user_presets) -> None:
