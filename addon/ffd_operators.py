@@ -15,7 +15,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntVectorProperty, StringProperty
 
-from . import ffd_nodes, ffd_rig
+from . import ffd_nodes, ffd_rig, preset_library
 from .core import ffd
 
 BASES = (
@@ -77,6 +77,10 @@ class LatticeProperties:
     )
     outside: EnumProperty(name="Outside", items=OUTSIDE, default="CLAMP",
                           description="How points outside the cage deform")
+
+
+PRESETS = preset_library.Family(
+    "ffd", "FFD", settings="keyrig_ffd", keys=("divisions", "basis", "orientation", "padding", "outside"))
 
 
 def _object(name: str) -> bpy.types.Object:
@@ -197,12 +201,13 @@ def _plural(count: int, word: str) -> str:
     return f"{count} {word}{'' if count == 1 else 's'}"
 
 
-class KEYRIG_OT_ffd_add(LatticeProperties, _FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOperator, bpy.types.Operator):
     """Add a live Bernstein lattice (free-form deformation) to the selected meshes: a cage of
     control points and a Geometry Nodes modifier that works without KeyRig"""
 
     bl_idname = "keyrig.ffd_add"
     bl_label = "Add FFD"
+    preset_family = PRESETS
 
     strength: FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
                             description="How much of the deformation to apply")
@@ -220,6 +225,11 @@ class KEYRIG_OT_ffd_add(LatticeProperties, _FFDOperator, bpy.types.Operator):
             layout.prop_search(self, "vertex_group", obj, "vertex_groups")
         else:
             layout.prop(self, "vertex_group")
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        if not self.apply_preset():
+            return {"CANCELLED"}
+        return super().execute(context)
 
     def run(self, context: bpy.types.Context) -> str:
         degrees = _divisions(self.divisions)

@@ -12,9 +12,10 @@ import textwrap
 import bpy
 from bpy.props import IntVectorProperty
 
-from . import ffd_nodes, ffd_rig, node_inputs, sidebar
+from . import ffd_nodes, ffd_rig, node_inputs, preset_library, sidebar
 from .core import ffd
 from .ffd_operators import (
+    PRESETS,
     KEYRIG_OT_ffd_add,
     KEYRIG_OT_ffd_apply,
     KEYRIG_OT_ffd_bake_shape_key,
@@ -111,6 +112,9 @@ class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
     bl_label = "FFD"
     bl_parent_id = sidebar.KEYRIG_PT_view_3d.__name__
 
+    def draw_header_preset(self, context: bpy.types.Context) -> None:
+        preset_library.draw_presets(self.layout, PRESETS)
+
     def draw(self, context: bpy.types.Context) -> None:
         settings = context.scene.keyrig_ffd
         rig = active_rig(context)
@@ -119,5 +123,5 @@ class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
         _draw_new(self.layout, settings)
 
 
-CLASSES = (KEYRIG_PG_ffd, KEYRIG_PT_view_3d_ffd)
+CLASSES = (KEYRIG_PG_ffd, preset_library.menu(PRESETS), KEYRIG_PT_view_3d_ffd)
 register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_ffd", KEYRIG_PG_ffd, "KeyRig FFD")

@@ -15,7 +15,7 @@ from conftest import ROOT
 from core import presets
 
 # The families the generic preset tests cover (RNA validation, applying to the panel settings, menus).
-FAMILIES = ("interpolation", "retime")
+FAMILIES = ("interpolation", "retime", "ffd")
 
 
 def shipped_names(family: str) -> list[str]:

@@ -403,3 +403,17 @@ def test_a_hooked_cage_deforms_live(keyrig, scene, run) -> None:
     points = original(cage)
     points[7, 2] += 0.8
     assert np.abs(evaluated(obj) - reference(keyrig, obj, (1, 1, 1), "BERNSTEIN", points)).max() <= 1e-5
+
+
+@pytest.mark.parametrize("preset", ["Notes Example 3x4x5", "B-spline 4x4x4", "Trilinear 2x2x2"])
+def test_an_ffd_preset_equals_its_values_by_hand(keyrig, scene, run, preset) -> None:
+    values = keyrig.preset_library.load("ffd", preset).values
+    by_preset = mesh_object("By Preset", cloud())
+    assert run("ffd_add", preset=preset)[0] == {"FINISHED"}
+    by_hand = mesh_object("By Hand", cloud())
+    assert run("ffd_add", **values)[0] == {"FINISHED"}
+    assert modifier_of(by_preset).node_group == modifier_of(by_hand).node_group
+    for obj in (by_preset, by_hand):
+        move_cage(cage_of(keyrig, obj), seed=12)
+    np.testing.assert_array_equal(evaluated(by_preset), evaluated(by_hand))
+    np.testing.assert_array_equal(original(cage_of(keyrig, by_preset)), original(cage_of(keyrig, by_hand)))

@@ -83,7 +83,8 @@ def test_every_shipped_preset_validates_against_the_rna_and_has_a_tooltip(keyrig
             if prop.type == "ENUM":
                 assert value in prop.enum_items.keys()
             elif prop.type in {"INT", "FLOAT"}:
-                assert prop.hard_min <= value <= prop.hard_max
+                items = value if prop.is_array else (value,)
+                assert all(prop.hard_min <= item <= prop.hard_max for item in items), (name, key)
 
 
 def test_interpolation_presets_set_their_mode_and_each_of_its_options(keyrig, scene) -> None:
