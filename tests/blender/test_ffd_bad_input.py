@@ -123,7 +123,8 @@ def test_edit_mode_is_refused(keyrig, scene, run) -> None:
     assert not obj.modifiers and len(bpy.data.objects) == 1
 
 
-def test_a_linked_object_is_refused(keyrig, scene, run, tmp_path) -> None:
+def _linked_source(tmp_path) -> bpy.types.Object:
+    """A fresh file whose scene holds the object "Source", linked from a library written first."""
     mesh_object("Source", cloud())
     library = tmp_path / "library.blend"
     bpy.data.libraries.write(str(library), {bpy.data.objects["Source"]})
@@ -131,23 +132,19 @@ def test_a_linked_object_is_refused(keyrig, scene, run, tmp_path) -> None:
     with bpy.data.libraries.load(str(library), link=True) as (source, target):
         target.objects = ["Source"]
     (linked,) = target.objects
-    scene = bpy.context.scene
-    scene.collection.objects.link(linked)
+    bpy.context.scene.collection.objects.link(linked)
+    return linked
+
+
+def test_a_linked_object_is_refused(keyrig, scene, run, tmp_path) -> None:
+    linked = _linked_source(tmp_path)
     result, message = run("ffd_add", target="Source")
     assert result == {"CANCELLED"} and "is linked from" in message
     assert not linked.modifiers and len(bpy.data.objects) == 1
 
 
 def test_an_override_gets_an_ffd_but_its_linked_mesh_is_not_baked(keyrig, scene, run, tmp_path) -> None:
-    mesh_object("Source", cloud())
-    library = tmp_path / "library.blend"
-    bpy.data.libraries.write(str(library), {bpy.data.objects["Source"]})
-    bpy.ops.wm.read_homefile(use_empty=True)
-    with bpy.data.libraries.load(str(library), link=True) as (source, target):
-        target.objects = ["Source"]
-    scene = bpy.context.scene
-    scene.collection.objects.link(target.objects[0])
-    override = target.objects[0].override_create(remap_local_usages=True)
+    override = _linked_source(tmp_path).override_create(remap_local_usages=True)
     assert run("ffd_add", target=override.name)[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, override), seed=4)
     before = original(override)
