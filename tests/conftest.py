@@ -17,21 +17,30 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 MODULE = "bl_ext.user_default.keyrig"
 
-# bpy writes into ~/.config/blender/<version>/ unless this points elsewhere, and it is read when
-# bpy is first imported, so it is set before anything can import bpy.
-USER_RESOURCES = Path(tempfile.mkdtemp(prefix="keyrig-user-"))
-os.environ["BLENDER_USER_RESOURCES"] = str(USER_RESOURCES)
 sys.path[:0] = [str(ROOT / "addon"), str(ROOT / "tools")]
+
+from blender_process import inside_blender_binary  # noqa: E402 (needs the path above)
+
+# bpy writes into ~/.config/blender/<version>/ unless this points elsewhere, and it is read when
+# bpy is first imported, so it is set before anything can import bpy.  A Blender binary read it
+# when it started: make test-blender starts it with a temporary folder of its own.
+if inside_blender_binary():
+    USER_RESOURCES = Path(os.environ["BLENDER_USER_RESOURCES"])
+else:
+    USER_RESOURCES = Path(tempfile.mkdtemp(prefix="keyrig-user-"))
+    os.environ["BLENDER_USER_RESOURCES"] = str(USER_RESOURCES)
 
 
 def pytest_report_header() -> str:
     import bpy
 
-    return f"blender: {bpy.app.version_string} (bpy module), user resources: {USER_RESOURCES}"
+    kind = bpy.app.binary_path if inside_blender_binary() else "bpy module"
+    return f"blender: {bpy.app.version_string} ({kind}), user resources: {USER_RESOURCES}"
 
 
 def pytest_unconfigure() -> None:
-    shutil.rmtree(USER_RESOURCES, ignore_errors=True)
+    if not inside_blender_binary():  # the binary's folder belongs to whoever started it
+        shutil.rmtree(USER_RESOURCES, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -33,7 +33,11 @@ def manifest() -> dict:
 
 
 def _scripts_dir() -> Path:
-    """Blender's ``scripts`` folder inside the installed bpy wheel (``bpy/<ver>/scripts``)."""
+    """Blender's ``scripts`` folder: the running Blender's when bpy is already imported (a Blender
+    binary keeps it outside any wheel), else the one inside the installed bpy wheel
+    (``bpy/<ver>/scripts``)."""
+    if (bpy := sys.modules.get("bpy")) is not None:
+        return Path(bpy.utils.system_resource("SCRIPTS"))
     spec = importlib.util.find_spec("bpy")
     if spec is None or not spec.submodule_search_locations:
         raise SystemExit("bpy is not installed in this interpreter; run this from a bpy venv")

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
+
+from blender_process import python_script_command
 
 HERE = Path(__file__).resolve().parent
 
@@ -14,7 +15,7 @@ def test_enable_disable_reload_and_clean_exit(extension_zip: Path, tmp_path: Pat
     environment = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path))
     # The timeout catches bpy 4.5's hang at exit; the exit code catches bpy 4.2's segfault (139).
     completed = subprocess.run(
-        [sys.executable, str(HERE / "lifecycle_check.py"), str(extension_zip)],
+        python_script_command(HERE / "lifecycle_check.py", str(extension_zip)),
         env=environment,
         capture_output=True,
         text=True,

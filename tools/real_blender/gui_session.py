@@ -1,0 +1,217 @@
+"""The GUI session of ``make test-blender``: KeyRig's sidebar tabs and redo panels in a real
+Blender, photographed from outside it (Blender's own screenshot operator gives a black image under
+Xvfb).  in_root.sh starts it under Xvfb, the window filling the screen, once the KeyRig zip is
+installed and enabled as a user does:
+
+    blender --window-geometry 0 0 W H --python tools/real_blender/gui_session.py -- OUT_DIR
+
+For each shot of ``shots.SHOTS``: an empty file and the shot's scene, its editor maximized with the
+sidebar open and dragged wider, the tab chosen with Ctrl+Wheel over the sidebar (4.3 cannot set
+``Region.active_panel_category`` from Python), the shot's operator run as its button runs it, the
+redo panel opened with a click, then ``import -window root`` and a crop to the shot's regions:
+``OUT_DIR/<name>.png``.  It prints "keyrig-gui: done" at the end; an exception prints its traceback
+and quits Blender, and in_root.sh fails on either a traceback or a missing "done".
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import traceback
+import warnings
+from collections.abc import Iterator
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+# Blender's --python does not put the script's folder on sys.path.
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from shots import SHOTS, Shot  # noqa: E402 (needs the path above)
+
+#: The sidebar's width in the pictures, in pixels: wide enough for every KeyRig label.
+SIDEBAR_WIDTH = 440
+#: Seconds for Blender to redraw after a change (software OpenGL on two busy cores).
+SETTLE = 1.0
+#: The most tabs Ctrl+Wheel goes through looking for the shot's tab.
+MAX_TABS = 12
+#: Pixels kept below the lowest thing drawn when empty rows are cut off a picture's bottom.
+MARGIN = 8
+#: A collapsed redo panel is no taller than this many panel headers.
+COLLAPSED_HEADERS = 1.5
+_HEADER_PIXELS = 26
+
+
+def xdotool(*args: object) -> None:
+    subprocess.run(["xdotool", *map(str, args)], check=True)
+
+
+def window() -> bpy.types.Window:
+    """Blender's one window (a timer's context has none right after a file is loaded)."""
+    return bpy.context.window_manager.windows[0]
+
+
+def editor_area(editor: str) -> bpy.types.Area:
+    """The shot's area, looked up afresh (maximizing replaces the screen, redraws the regions)."""
+    return next(area for area in window().screen.areas if area.type == editor)
+
+
+def region_of(editor: str, kind: str) -> bpy.types.Region:
+    found = [region for region in editor_area(editor).regions if region.type == kind and region.width > 1]
+    if not found:
+        raise RuntimeError(f"the {editor} has no {kind} region")
+    return found[0]
+
+
+def screen_box(region: bpy.types.Region) -> tuple[int, int, int, int]:
+    """(left, top, right, bottom) of a region on the X screen.  Blender counts y from the window's
+    bottom; the window fills the screen."""
+    top = window().height - (region.y + region.height)
+    return region.x, top, region.x + region.width, top + region.height
+
+
+def header_pixels() -> int:
+    return round(_HEADER_PIXELS * bpy.context.preferences.system.ui_scale)
+
+
+def widen_sidebar(editor: str) -> Iterator[float]:
+    """Drag the sidebar's left edge out to SIDEBAR_WIDTH, as a user does (its width is read-only)."""
+    left, top, right, bottom = screen_box(region_of(editor, "UI"))
+    y = (top + bottom) // 2
+    target = right - SIDEBAR_WIDTH
+    for command in (("mousemove", left, y), ("mousedown", 1), ("mousemove", (left + target) // 2, y),
+                    ("mousemove", target, y), ("mouseup", 1)):
+        xdotool(*command)
+        yield 0.2
+    yield SETTLE
+    width = region_of(editor, "UI").width
+    if abs(width - SIDEBAR_WIDTH) > 2:
+        raise RuntimeError(f"the {editor} sidebar is {width} px wide after dragging its edge, not {SIDEBAR_WIDTH}")
+
+
+def choose_tab(shot: Shot) -> Iterator[float]:
+    """Ctrl+Wheel over the sidebar's tabs (at its right edge, away from any button) until the
+    shot's tab shows."""
+    seen = []
+    for _ in range(MAX_TABS):
+        sidebar = region_of(shot.editor, "UI")
+        seen.append(sidebar.active_panel_category)
+        if seen[-1] == shot.tab:
+            return
+        left, top, right, bottom = screen_box(sidebar)
+        xdotool("mousemove", right - header_pixels() // 3, (top + bottom) // 2, "keydown", "ctrl", "click", 5, "keyup", "ctrl")
+        yield 0.5
+    raise RuntimeError(f"no {shot.tab!r} tab in the {shot.editor} sidebar; Ctrl+Wheel showed {seen}")
+
+
+def run_operator(shot: Shot) -> Iterator[float]:
+    """The shot's operator in the editor's main region, as a button runs it: INVOKE_DEFAULT with an
+    undo step, which registers it, so the redo panel appears; then that panel opened by a click."""
+    module, name = shot.operator.split(".")
+    area = editor_area(shot.editor)
+    with bpy.context.temp_override(window=window(), area=area, region=region_of(shot.editor, "WINDOW")):
+        result = getattr(getattr(bpy.ops, module), name)("INVOKE_DEFAULT", True, **shot.properties)
+    if result != {"FINISHED"}:
+        raise RuntimeError(f"{shot.operator}({shot.properties}) returned {result}")
+    yield SETTLE
+    redo = region_of(shot.editor, "HUD")
+    if redo.height <= COLLAPSED_HEADERS * header_pixels():
+        left, top, right, bottom = screen_box(redo)
+        xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", 1)
+        yield SETTLE
+        if region_of(shot.editor, "HUD").height <= COLLAPSED_HEADERS * header_pixels():
+            raise RuntimeError(f"the redo panel of {shot.operator} did not open")
+
+
+def photograph(shot: Shot, out: Path) -> Iterator[float]:
+    bpy.ops.wm.read_homefile(use_empty=True)
+    yield SETTLE
+    shot.setup(bpy.context)
+    area = max(window().screen.areas, key=lambda area: area.width * area.height)
+    area.type = shot.editor
+    area.spaces.active.show_region_ui = True
+    with bpy.context.temp_override(window=window(), area=area):
+        bpy.ops.screen.screen_full_area()
+    yield SETTLE
+    # Frame everything in the main region (View All), as a user does with Home over it.
+    left, top, right, bottom = screen_box(region_of(shot.editor, "WINDOW"))
+    xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "key", "Home")
+    yield SETTLE
+    yield from widen_sidebar(shot.editor)
+    yield from choose_tab(shot)
+    if shot.operator:
+        yield from run_operator(shot)
+    yield SETTLE
+    boxes = [screen_box(region_of(shot.editor, kind)) for kind in shot.regions]
+    left, top = min(box[0] for box in boxes), min(box[1] for box in boxes)
+    right, bottom = max(box[2] for box in boxes), max(box[3] for box in boxes)
+    with tempfile.TemporaryDirectory() as folder:
+        screen = Path(folder) / "screen.png"
+        capture(screen)
+        crop = ["-crop", f"{right - left}x{bottom - top}+{left}+{top}", "+repage"]
+        pixels = subprocess.run(["magick", screen, *crop, "-depth", "8", "RGB:-"],
+                                check=True, capture_output=True).stdout
+        height = drawn_height(np.frombuffer(pixels, np.uint8).reshape(bottom - top, right - left, 3))
+        crop[1] = f"{right - left}x{height}+{left}+{top}"
+        subprocess.run(["magick", screen, *crop, out / f"{shot.name}.png"], check=True)
+    print(f"keyrig-gui: {shot.name}.png, {right - left}x{height} px")
+
+
+def drawn_height(pixels: np.ndarray) -> int:
+    """The picture's height without the empty rows at its bottom (the sidebar below its last panel),
+    keeping a MARGIN: rows equal to the row MARGIN above the bottom, which is empty background
+    (the rows under it may hold the area's border)."""
+    body = pixels[:-MARGIN]
+    drawn = np.flatnonzero(np.any(body != body[-1], axis=(1, 2)))
+    return min(len(pixels), int(drawn[-1]) + 1 + MARGIN) if len(drawn) else len(pixels)
+
+
+def quit_blender() -> Iterator[float]:
+    """Quit in a tick of its own (quitting in the tick that loaded a file crashed Blender 4.3)."""
+    bpy.ops.wm.quit_blender()
+    yield 0.0
+
+
+def session(out: Path) -> Iterator[float]:
+    # An opaque 3D Viewport sidebar, like the animation editors': its edge can be dragged at one
+    # place, and the rows below its last panel are empty background that can be cut.
+    bpy.context.preferences.system.use_region_overlap = False
+    yield 2.0
+    xdotool("key", "Escape")  # the splash screen
+    for shot in SHOTS:
+        yield from photograph(shot, out)
+    print("keyrig-gui: done")
+    yield 0.1
+    yield from quit_blender()
+
+
+def capture(path: Path) -> None:
+    """The whole X screen as a PNG."""
+    subprocess.run(["import", "-window", "root", path], check=True)
+
+
+def main() -> None:
+    out = Path(sys.argv[sys.argv.index("--") + 1])
+    # Every warning shows, once per place, KeyRig's deprecations too; in_root.sh fails on KeyRig's.
+    warnings.simplefilter("default")
+    steps = session(out)
+
+    def step() -> float | None:
+        nonlocal steps
+        try:
+            return next(steps)
+        except StopIteration:
+            return None
+        except Exception:
+            traceback.print_exc()
+            capture(out / "failure.png")
+            print(f"keyrig-gui: FAILED, the screen is in {out / 'failure.png'}", file=sys.stderr)
+            steps = quit_blender()
+            return 0.1
+
+    # Persistent: each shot loads a new file, which would otherwise remove the timer.
+    bpy.app.timers.register(step, first_interval=1.0, persistent=True)
+
+
+main()

@@ -1,0 +1,121 @@
+#!/usr/bin/env bash
+# A Debian 13 ("trixie") root holding Debian's Blender 4.3.2, an X server and the tools of the GUI
+# session, built with debootstrap and cached outside the checkout.  Needs root.
+#
+#   tools/real_blender/root.sh ensure        build the root unless a finished one is cached
+#   tools/real_blender/root.sh run CMD ARG…  run CMD in the root, with the checkout at its own path
+#
+# REAL_BLENDER_CACHE (default /var/cache/keyrig/real-blender) holds the roots, DEBIAN_MIRROR
+# (default http://deb.debian.org/debian) is where they come from, and PYTHON (default python3)
+# is a Python with pip, which fetches pytest for Blender's Python.  A root's folder is named after
+# a hash of packages.txt, the pytest pin and the build steps below, so changing any of them builds a
+# new root.  It is built under a temporary name, its stamp written last, and renamed once complete.
+set -euo pipefail
+
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+CHECKOUT=$(cd "$HERE/../.." && pwd)
+CACHE=${REAL_BLENDER_CACHE:-/var/cache/keyrig/real-blender}
+MIRROR=${DEBIAN_MIRROR:-http://deb.debian.org/debian}
+PYTHON=${PYTHON:-python3}
+SUITE=trixie
+STAMP=.keyrig-root-complete
+# The bpy tiers' pytest, so both tiers run the same test runner.
+PYTEST_PIN=$(grep -E '^pytest==' "$CHECKOUT/requirements/dev.txt")
+
+setup_failed() {
+  echo "real-blender: FAILED to set up the Debian 13 root with Blender: $* (not a KeyRig failure, but the tier did not run)" >&2
+  exit 1
+}
+
+packages() {
+  grep -v -e '^#' -e '^$' "$HERE/packages.txt"
+}
+
+host_tools() {
+  command -v debootstrap >/dev/null && return
+  { apt-get install -y -q debootstrap || { apt-get update -q && apt-get install -y -q debootstrap; }; } ||
+    setup_failed "apt-get could not install debootstrap on this host (is its Debian mirror reachable?)"
+}
+
+build_root() {
+  local build=$1 status=0
+  wget -q --tries=3 --timeout=30 -O /dev/null "$MIRROR/dists/$SUITE/Release" ||
+    setup_failed "the Debian mirror $MIRROR is unreachable"
+  # In a mount namespace of its own: debootstrap mounts proc and sys in the target, and a killed
+  # run must not leave them mounted.
+  unshare --mount --propagation private debootstrap --variant=minbase "$SUITE" "$build" "$MIRROR" || status=$?
+  [ "$status" = 0 ] || setup_failed "debootstrap $SUITE from $MIRROR exited with $status (see above)"
+  enter "$build" apt-get -q -o Acquire::Retries=3 update &&
+    enter "$build" env DEBIAN_FRONTEND=noninteractive \
+      apt-get install -y -q -o Acquire::Retries=3 --no-install-recommends $(packages) &&
+    enter "$build" apt-get clean || status=$?
+  [ "$status" = 0 ] || setup_failed "apt-get in the root exited with $status (see above)"
+  # A full system has this link; without it Blender warns that it cannot list the mounted file systems.
+  ln -s ../proc/self/mounts "$build/etc/mtab"
+  local python_version
+  python_version=$(enter "$build" python3 -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+  # Where the root's Python finds it, as Blender's Python and every Blender the tests start do.
+  "$PYTHON" -m pip install -q --disable-pip-version-check --no-compile \
+    --target "$build/usr/local/lib/python$python_version/dist-packages" \
+    --python-version "$python_version" --only-binary=:all: "$PYTEST_PIN" ||
+    setup_failed "pip could not fetch $PYTEST_PIN for Python $python_version (is PyPI reachable?)"
+  touch "$build/$STAMP"
+}
+
+# The root's name: what goes into it and how it is built.
+KEY=$({ echo "$SUITE"; packages; echo "$PYTEST_PIN"; declare -f build_root; } | sha256sum | cut -c1-16)
+ROOT=$CACHE/$SUITE-$KEY
+
+ensure() {
+  [ -f "$ROOT/$STAMP" ] && return
+  mkdir -p "$CACHE"
+  exec 9>"$CACHE/.lock"
+  flock 9  # one build at a time; a waiting run finds the root finished
+  [ -f "$ROOT/$STAMP" ] && return
+  host_tools
+  echo "real-blender: building $ROOT (debootstrap $SUITE from $MIRROR, then $(packages | wc -l) packages)" >&2
+  local build=$ROOT.partial
+  rm -rf --one-file-system "$build" "$ROOT"
+  build_root "$build"
+  mv "$build" "$ROOT"
+  # Roots of other package lists (and their half-built leftovers) are stale now.
+  local old
+  for old in "$CACHE/$SUITE"-*; do
+    [ "$old" = "$ROOT" ] || rm -rf --one-file-system "$old"
+  done
+}
+
+# Run a command inside a root, in a private mount namespace (its mounts vanish with it).
+enter() {
+  unshare --mount --propagation private "$HERE/root.sh" __inside "$@"
+}
+
+inside() {
+  local root=$1
+  shift
+  mount -t proc proc "$root/proc"
+  mount --rbind /dev "$root/dev"
+  mount -t tmpfs tmpfs "$root/tmp"
+  # The checkout at its own path, and its git folders when they live elsewhere (a worktree's do).
+  local folders=("$CHECKOUT") folder
+  for folder in $(git -C "$CHECKOUT" rev-parse --path-format=absolute --git-dir --git-common-dir 2>/dev/null); do
+    case "$folder" in "$CHECKOUT"/*) ;; *) folders+=("$folder") ;; esac
+  done
+  for folder in "${folders[@]}"; do
+    mkdir -p "$root$folder"
+    mount --bind "$folder" "$root$folder"
+  done
+  exec chroot "$root" env -i PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    HOME=/root LANG=C.UTF-8 "$@"
+}
+
+case "${1:-}" in
+  ensure) ensure ;;
+  run)
+    shift
+    [ -f "$ROOT/$STAMP" ] || { echo "real-blender: no finished root at $ROOT; run '$0 ensure' first" >&2; exit 1; }
+    enter "$ROOT" "$@"
+    ;;
+  __inside) shift; inside "$@" ;;
+  *) echo "usage: $0 ensure | run CMD [ARG...]" >&2; exit 2 ;;
+esac

@@ -1,0 +1,76 @@
+"""The screenshots the GUI session of ``make test-blender`` takes (gui_session.py runs them).
+
+A shot is a scene, one editor showing KeyRig's sidebar tab, and optionally one operator run the
+way its button runs it, so that its redo panel shows.  To add one, write a setup function that
+builds the scene in the empty file each shot starts from, and append a ``Shot`` to ``SHOTS``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import bpy
+
+
+@dataclass(frozen=True)
+class Shot:
+    """One picture: ``out/blender/<name>.png``."""
+
+    #: The file name, without ".png".
+    name: str
+    #: The area type the shot's editor is switched to: "GRAPH_EDITOR", "DOPESHEET_EDITOR", "VIEW_3D".
+    editor: str
+    #: Builds the scene; called from a timer (no area in the context) in an empty file
+    #: (``read_homefile(use_empty=True)``), add-ons enabled.
+    setup: Callable[[bpy.types.Context], None]
+    #: An operator run once in the editor's main region as a button runs it (INVOKE_DEFAULT, with
+    #: an undo step), so its redo panel appears; "" for none.
+    operator: str = ""
+    #: The operator's properties.
+    properties: dict = field(default_factory=dict)
+    #: The sidebar tab shown.
+    tab: str = "KeyRig"
+    #: The regions of the editor the picture is cropped to: by default the main region ("WINDOW",
+    #: which holds the redo panel) and the sidebar ("UI"); also "HEADER", "CHANNELS", "TOOLS", ...
+    regions: tuple[str, ...] = ("WINDOW", "UI")
+
+
+# A ball dropped from 4 m, bouncing lower and quicker each time, rolling along x.
+BOUNCE = ((1, 4.5), (13, 0.5), (23, 2.7), (31, 0.5), (38, 1.6), (43, 0.5), (47, 0.95), (50, 0.5))
+
+
+def bouncing_ball(context: bpy.types.Context) -> None:
+    """A ball keyed as an animator keys it (location, every key selected, as inserted), the only
+    selected object, with the current frame at the first contact."""
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
+    ball = context.view_layer.objects.active
+    ball.name = "Ball"
+    for frame, height in BOUNCE:
+        ball.location = (frame / 10.0, 0.0, height)
+        ball.keyframe_insert("location", frame=frame)
+    context.scene.frame_set(13)
+    context.scene.frame_end = 50
+
+
+def bouncing_ball_with_pins(context: bpy.types.Context) -> None:
+    """The ball, with the Retime panel's pins slowing the first fall: frame 13 lands on 19."""
+    bouncing_ball(context)
+    for old, new in PINS:
+        pin = context.scene.keyrig_retime.pins.add()
+        pin.old, pin.new = old, new
+
+
+PINS = ((1, 1), (13, 19), (50, 56))
+
+SHOTS = [
+    Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
+         "keyrig.interpolate", dict(mode="NATURAL", natural_end="NOT_A_KNOT")),
+    Shot("graph-editor-retime-pins", "GRAPH_EDITOR", bouncing_ball_with_pins,
+         "keyrig.retime_pins", dict(pins=[dict(name="", old=old, new=new) for old, new in PINS], ease=0.3)),
+    Shot("dope-sheet-retime-scale", "DOPESHEET_EDITOR", bouncing_ball,
+         "keyrig.retime_scale", dict(factor=1.25)),
+    Shot("dope-sheet-retime-fps", "DOPESHEET_EDITOR", bouncing_ball,
+         "keyrig.retime_fps", dict(fps_to=30.0)),
+    Shot("view-3d-sidebar", "VIEW_3D", bouncing_ball, regions=("UI",)),
+]
