@@ -67,21 +67,28 @@ KEY=$({ echo "$SUITE"; packages; echo "$PYTEST_PIN"; declare -f build_root; } | 
 ROOT=$CACHE/$SUITE-$KEY
 
 ensure() {
-  [ -f "$ROOT/$STAMP" ] && return
+  local start=$SECONDS
   mkdir -p "$CACHE"
   exec 9>"$CACHE/.lock"
   flock 9  # one build at a time; a waiting run finds the root finished
-  [ -f "$ROOT/$STAMP" ] && return
+  if [ -f "$ROOT/$STAMP" ]; then
+    echo "real-blender: using the cached root $ROOT"
+    return
+  fi
   host_tools
-  echo "real-blender: building $ROOT (debootstrap $SUITE from $MIRROR, then $(packages | wc -l) packages)" >&2
+  echo "real-blender: building $ROOT (debootstrap $SUITE from $MIRROR, then $(packages | wc -l) packages)"
   local build=$ROOT.partial
   rm -rf --one-file-system "$build" "$ROOT"
   build_root "$build"
   mv "$build" "$ROOT"
-  # Roots of other package lists (and their half-built leftovers) are stale now.
+  echo "real-blender: built the root in $((SECONDS - start)) s"
+  # Roots of other package lists, and half-built leftovers, are stale now: each is removed unless
+  # a run (from another checkout, say) is using it, which holds its lock shared.
   local old
-  for old in "$CACHE/$SUITE"-*; do
-    [ "$old" = "$ROOT" ] || rm -rf --one-file-system "$old"
+  for old in "$CACHE/$SUITE"-*/; do
+    old=${old%/}
+    [ "$old" = "$ROOT" ] ||
+      { flock -n -x 8 && rm -rf --one-file-system "$old" "$old.in-use"; } 8>>"$old.in-use" || true
   done
 }
 
@@ -114,6 +121,8 @@ case "${1:-}" in
   run)
     shift
     [ -f "$ROOT/$STAMP" ] || { echo "real-blender: no finished root at $ROOT; run '$0 ensure' first" >&2; exit 1; }
+    exec 8>>"$ROOT.in-use"
+    flock -s 8  # kept by the command: no build from another checkout removes the root under it
     enter "$ROOT" "$@"
     ;;
   __inside) shift; inside "$@" ;;
