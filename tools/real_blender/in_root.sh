@@ -18,7 +18,7 @@ finish() {
   local part=$1 status=$2 start=$3
   local result=passed
   [ "$status" = 0 ] || result=FAILED
-  echo "real-blender: $part $result in $((SECONDS - start)) s (Blender $(blender --version 2>/dev/null | head -n 1 | cut -d' ' -f2))"
+  echo "real-blender: $part $result in $((SECONDS - start)) s"
   exit "$status"
 }
 
@@ -45,7 +45,7 @@ run_gui() {
     echo "real-blender: installing $zip failed"
     finish "GUI session" 1 "$start"
   fi
-  timeout 900 xvfb-run --auto-servernum --server-args="-screen 0 ${WIDTH}x${HEIGHT}x24" \
+  timeout 600 xvfb-run --auto-servernum --server-args="-screen 0 ${WIDTH}x${HEIGHT}x24" \
     blender --window-geometry 0 0 "$WIDTH" "$HEIGHT" --python "$HERE/gui_session.py" -- "$out" \
     >>"$log" 2>&1 || status=$?
   grep '^keyrig-gui:' "$log" || true
