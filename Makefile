@@ -5,6 +5,10 @@
 #   make test-all   the suite on every supported Blender (4.2 LTS, 4.5 LTS, 5.0, 5.2 LTS, 5.3)
 #   make build      dist/keyrig-<version>.zip, built and validated by Blender's own tool
 #   make bench      the benchmarks, printing ratios measured in one process
+#   make test-blender  the suite inside a real Blender binary (Debian 13's 4.3.2), then its GUI's
+#                   screenshots in out/blender/ (needs root: builds and caches a Debian root)
+#   make pictures   the README's plots (the demo's), shrunk into docs/images/
+#   make screenshots   the README's screenshots of the real UI, shrunk into docs/images/
 
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -31,7 +35,7 @@ VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' blender_manifest.toml)
 ZIP := dist/keyrig-$(VERSION).zip
 PYTEST_ARGS ?=
 
-.PHONY: demo pictures test test-all build bench venv clean
+.PHONY: demo pictures screenshots test test-all test-blender build bench venv clean
 .DEFAULT_GOAL := test
 
 # A venv per Blender version; the stamp is remade when its requirements change.
@@ -52,9 +56,10 @@ build: $(ZIP)
 demo: build
 	$(PY) demo/run.py --out out
 
-# The README's pictures are the demo's own output, so they never go stale.
+# The README's pictures are the demo's own output and the real Blender's screenshots, so they never
+# go stale; tools/small_png.py keeps each to tens of kilobytes.
 pictures: demo
-	cp out/basis-functions.png out/interpolators.png out/retiming.png docs/images/
+	$(PY) tools/small_png.py --width 1200 out/basis-functions.png out/interpolators.png out/retiming.png docs/images/
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)
@@ -72,6 +77,27 @@ test-all: $(foreach blender,$(BLENDERS),$(VENV_ROOT)/bpy-$(blender)/.installed)
 	done; \
 	if [ -n "$$failed" ]; then echo "test-all: failed on:$$failed"; exit 1; fi; \
 	echo "test-all: passed on $(BLENDERS)"
+
+# The real-Blender tier (tools/real_blender/): Debian 13's Blender in a debootstrapped root, cached
+# in REAL_BLENDER_CACHE and rebuilt when its package list changes.
+REAL_BLENDER_CACHE ?= /var/cache/keyrig/real-blender
+DEBIAN_MIRROR ?= http://deb.debian.org/debian
+REAL_BLENDER := REAL_BLENDER_CACHE=$(REAL_BLENDER_CACHE) DEBIAN_MIRROR=$(DEBIAN_MIRROR) PYTHON=$(PY) tools/real_blender/root.sh
+IN_ROOT := $(CURDIR)/tools/real_blender/in_root.sh
+SCREENSHOTS := out/blender
+
+# Both parts run even when the first fails; the exit code is non-zero if either failed.
+test-blender: $(ZIP)
+	$(REAL_BLENDER) ensure
+	@status=0; \
+	$(REAL_BLENDER) run $(IN_ROOT) pytest $(PYTEST_ARGS) || status=1; \
+	$(REAL_BLENDER) run $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS) || status=1; \
+	exit $$status
+
+screenshots: $(ZIP)
+	$(REAL_BLENDER) ensure
+	$(REAL_BLENDER) run $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS)
+	$(PY) tools/small_png.py $(SCREENSHOTS)/*.png docs/images/
 
 bench: venv
 	$(PY) benchmarks/run.py
