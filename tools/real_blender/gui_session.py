@@ -8,8 +8,8 @@ installed and enabled as a user does:
 For each shot of ``shots.SHOTS``: an empty file and the shot's scene, its editor maximized with the
 sidebar open and dragged wider, the tab chosen with Ctrl+Wheel over the sidebar (4.3 cannot set
 ``Region.active_panel_category`` from Python), the shot's operator run as its button runs it, the
-redo panel opened with a click, then ``import -window root`` and a crop to the shot's regions:
-``OUT_DIR/<name>.png``.  It prints "keyrig-gui: done" at the end; an exception prints its traceback
+redo panel opened with a click, View All (Home) over the main region, then ``import -window root``
+and a crop to the shot's regions, empty rows cut off its bottom: ``OUT_DIR/<name>.png``.  It prints "keyrig-gui: done" at the end; an exception prints its traceback
 and quits Blender, and in_root.sh fails on either a traceback or a missing "done".
 """
 
@@ -134,14 +134,13 @@ def photograph(shot: Shot, out: Path) -> Iterator[float]:
     with bpy.context.temp_override(window=window(), area=area):
         bpy.ops.screen.screen_full_area()
     yield SETTLE
-    # Frame everything in the main region (View All), as a user does with Home over it.
-    left, top, right, bottom = screen_box(region_of(shot.editor, "WINDOW"))
-    xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "key", "Home")
-    yield SETTLE
     yield from widen_sidebar(shot.editor)
     yield from choose_tab(shot)
     if shot.operator:
         yield from run_operator(shot)
+    # Frame what the operator made in the main region (View All), as a user does with Home over it.
+    left, top, right, bottom = screen_box(region_of(shot.editor, "WINDOW"))
+    xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "key", "Home")
     yield SETTLE
     boxes = [screen_box(region_of(shot.editor, kind)) for kind in shot.regions]
     left, top = min(box[0] for box in boxes), min(box[1] for box in boxes)

@@ -41,14 +41,15 @@ BOUNCE = ((1, 4.5), (13, 0.5), (23, 2.7), (31, 0.5), (38, 1.6), (43, 0.5), (47, 
 
 
 def bouncing_ball(context: bpy.types.Context) -> None:
-    """A ball keyed as an animator keys it (location, every key selected, as inserted), the only
-    selected object, with the current frame at the first contact."""
+    """A ball keyed as an animator keys it (its X and Z location, every key selected as inserted),
+    the only selected object, with the current frame at the first contact."""
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5)
     ball = context.view_layer.objects.active
     ball.name = "Ball"
     for frame, height in BOUNCE:
         ball.location = (frame / 10.0, 0.0, height)
-        ball.keyframe_insert("location", frame=frame)
+        for axis in (0, 2):
+            ball.keyframe_insert("location", index=axis, frame=frame)
     context.scene.frame_set(13)
     context.scene.frame_end = 50
 
@@ -65,7 +66,7 @@ PINS = ((1, 1), (13, 19), (50, 56))
 
 SHOTS = [
     Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
-         "keyrig.interpolate", dict(mode="NATURAL", natural_end="NOT_A_KNOT")),
+         "keyrig.interpolate", dict(mode="TCB", tension=0.3, bias=-0.3)),
     Shot("graph-editor-retime-pins", "GRAPH_EDITOR", bouncing_ball_with_pins,
          "keyrig.retime_pins", dict(pins=[dict(name="", old=old, new=new) for old, new in PINS], ease=0.3)),
     Shot("dope-sheet-retime-scale", "DOPESHEET_EDITOR", bouncing_ball,
