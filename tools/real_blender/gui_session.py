@@ -9,8 +9,9 @@ For each shot of ``shots.SHOTS``: an empty file and the shot's scene, its editor
 sidebar open and dragged wider, the tab chosen with Ctrl+Wheel over the sidebar (4.3 cannot set
 ``Region.active_panel_category`` from Python), the shot's operator run as its button runs it, the
 redo panel opened with a click, View All (Home) over the main region, then ``import -window root``
-and a crop to the shot's regions, empty rows cut off its bottom: ``OUT_DIR/<name>.png``.  It prints "keyrig-gui: done" at the end; an exception prints its traceback
-and quits Blender, and in_root.sh fails on either a traceback or a missing "done".
+and a crop to the shot's regions, empty rows cut off its bottom: ``OUT_DIR/<name>.png``.  It
+prints "keyrig-gui: done" at the end; an exception prints its traceback and quits Blender, and
+in_root.sh fails on either a traceback or a missing "done".
 """
 
 from __future__ import annotations
@@ -32,14 +33,19 @@ from shots import SHOTS, Shot  # noqa: E402 (needs the path above)
 
 #: The sidebar's width in the pictures, in pixels: wide enough for every KeyRig label.
 SIDEBAR_WIDTH = 440
-#: Seconds for Blender to redraw after a change (software OpenGL on two busy cores).
-SETTLE = 1.0
+#: Seconds for X events just sent to reach Blender and be handled, before waiting for a redraw.
+EVENTS = 0.3
+#: The longest wait for Blender to redraw an editor (software OpenGL on busy cores), in seconds.
+REDRAW_TIMEOUT = 60.0
+#: The regions whose redraw is waited for, when the editor has them.
+WATCHED = ("WINDOW", "UI", "HUD")
 #: The most tabs Ctrl+Wheel goes through looking for the shot's tab.
 MAX_TABS = 12
 #: Pixels kept below the lowest thing drawn when empty rows are cut off a picture's bottom.
 MARGIN = 8
 #: A collapsed redo panel is no taller than this many panel headers.
 COLLAPSED_HEADERS = 1.5
+#: A panel header's height at UI scale 1.
 _HEADER_PIXELS = 26
 
 
@@ -71,6 +77,33 @@ def screen_box(region: bpy.types.Region) -> tuple[int, int, int, int]:
     return region.x, top, region.x + region.width, top + region.height
 
 
+# The kinds of region drawn since redrawn() began waiting, noted by draw handlers of each editor
+# type: (space type, handle, region kind), removed before Blender quits.
+_drawn: set[str] = set()
+_draw_handlers: list[tuple[type, object, str]] = []
+
+
+def redrawn(editor: str) -> Iterator[float]:
+    """Wait until Blender has handled the X events just sent and drawn the editor's regions again,
+    so that a screenshot or a region's size is the new one, however busy the machine."""
+    yield EVENTS
+    area = editor_area(editor)
+    space = type(area.spaces.active)
+    for kind in WATCHED:
+        if (space, kind) not in {(known, watched) for known, _, watched in _draw_handlers}:
+            handle = space.draw_handler_add(_drawn.add, (kind,), kind, "POST_PIXEL")
+            _draw_handlers.append((space, handle, kind))
+    kinds = {region.type for region in area.regions if region.type in WATCHED and region.width > 1}
+    _drawn.clear()
+    area.tag_redraw()
+    waited = 0.0
+    while not kinds <= _drawn:
+        if waited > REDRAW_TIMEOUT:
+            raise RuntimeError(f"Blender drew only {sorted(_drawn)} of the {editor}'s {sorted(kinds)} in {waited:.0f} s")
+        yield 0.1
+        waited += 0.1
+
+
 def header_pixels() -> int:
     return round(_HEADER_PIXELS * bpy.context.preferences.system.ui_scale)
 
@@ -84,7 +117,7 @@ def widen_sidebar(editor: str) -> Iterator[float]:
                     ("mousemove", target, y), ("mouseup", 1)):
         xdotool(*command)
         yield 0.2
-    yield SETTLE
+    yield from redrawn(editor)
     width = region_of(editor, "UI").width
     if abs(width - SIDEBAR_WIDTH) > 2:
         raise RuntimeError(f"the {editor} sidebar is {width} px wide after dragging its edge, not {SIDEBAR_WIDTH}")
@@ -100,8 +133,9 @@ def choose_tab(shot: Shot) -> Iterator[float]:
         if seen[-1] == shot.tab:
             return
         left, top, right, bottom = screen_box(sidebar)
-        xdotool("mousemove", right - header_pixels() // 3, (top + bottom) // 2, "keydown", "ctrl", "click", 5, "keyup", "ctrl")
-        yield 0.5
+        tabs = right - header_pixels() // 3
+        xdotool("mousemove", tabs, (top + bottom) // 2, "keydown", "ctrl", "click", 5, "keyup", "ctrl")
+        yield from redrawn(shot.editor)
     raise RuntimeError(f"no {shot.tab!r} tab in the {shot.editor} sidebar; Ctrl+Wheel showed {seen}")
 
 
@@ -114,26 +148,26 @@ def run_operator(shot: Shot) -> Iterator[float]:
         result = getattr(getattr(bpy.ops, module), name)("INVOKE_DEFAULT", True, **shot.properties)
     if result != {"FINISHED"}:
         raise RuntimeError(f"{shot.operator}({shot.properties}) returned {result}")
-    yield SETTLE
+    yield from redrawn(shot.editor)
     redo = region_of(shot.editor, "HUD")
     if redo.height <= COLLAPSED_HEADERS * header_pixels():
         left, top, right, bottom = screen_box(redo)
         xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", 1)
-        yield SETTLE
+        yield from redrawn(shot.editor)
         if region_of(shot.editor, "HUD").height <= COLLAPSED_HEADERS * header_pixels():
             raise RuntimeError(f"the redo panel of {shot.operator} did not open")
 
 
 def photograph(shot: Shot, out: Path) -> Iterator[float]:
     bpy.ops.wm.read_homefile(use_empty=True)
-    yield SETTLE
+    yield EVENTS  # the timer's context has no window until the next tick
     shot.setup(bpy.context)
     area = max(window().screen.areas, key=lambda area: area.width * area.height)
     area.type = shot.editor
     area.spaces.active.show_region_ui = True
     with bpy.context.temp_override(window=window(), area=area):
         bpy.ops.screen.screen_full_area()
-    yield SETTLE
+    yield from redrawn(shot.editor)
     yield from widen_sidebar(shot.editor)
     yield from choose_tab(shot)
     if shot.operator:
@@ -141,20 +175,24 @@ def photograph(shot: Shot, out: Path) -> Iterator[float]:
     # Frame what the operator made in the main region (View All), as a user does with Home over it.
     left, top, right, bottom = screen_box(region_of(shot.editor, "WINDOW"))
     xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "key", "Home")
-    yield SETTLE
+    yield from redrawn(shot.editor)
     boxes = [screen_box(region_of(shot.editor, kind)) for kind in shot.regions]
     left, top = min(box[0] for box in boxes), min(box[1] for box in boxes)
     right, bottom = max(box[2] for box in boxes), max(box[3] for box in boxes)
     with tempfile.TemporaryDirectory() as folder:
         screen = Path(folder) / "screen.png"
         capture(screen)
-        crop = ["-crop", f"{right - left}x{bottom - top}+{left}+{top}", "+repage"]
-        pixels = subprocess.run(["magick", screen, *crop, "-depth", "8", "RGB:-"],
+        pixels = subprocess.run(["magick", screen, *crop(left, top, right, bottom), "-depth", "8", "RGB:-"],
                                 check=True, capture_output=True).stdout
         height = drawn_height(np.frombuffer(pixels, np.uint8).reshape(bottom - top, right - left, 3))
-        crop[1] = f"{right - left}x{height}+{left}+{top}"
-        subprocess.run(["magick", screen, *crop, out / f"{shot.name}.png"], check=True)
+        subprocess.run(["magick", screen, *crop(left, top, right, top + height), out / f"{shot.name}.png"],
+                       check=True)
     print(f"keyrig-gui: {shot.name}.png, {right - left}x{height} px")
+
+
+def crop(left: int, top: int, right: int, bottom: int) -> list[str]:
+    """ImageMagick's arguments that crop a picture to this box."""
+    return ["-crop", f"{right - left}x{bottom - top}+{left}+{top}", "+repage"]
 
 
 def drawn_height(pixels: np.ndarray) -> int:
@@ -167,7 +205,9 @@ def drawn_height(pixels: np.ndarray) -> int:
 
 
 def quit_blender() -> Iterator[float]:
-    """Quit in a tick of its own (quitting in the tick that loaded a file crashed Blender 4.3)."""
+    """Quit in a tick of its own (quitting from the tick that had just loaded a file crashed 4.3)."""
+    for space, handle, kind in reversed(_draw_handlers):
+        space.draw_handler_remove(handle, kind)
     bpy.ops.wm.quit_blender()
     yield 0.0
 
