@@ -82,7 +82,8 @@ test-all: $(foreach blender,$(BLENDERS),$(VENV_ROOT)/bpy-$(blender)/.installed)
 # in REAL_BLENDER_CACHE and rebuilt when its package list changes.
 REAL_BLENDER_CACHE ?= /var/cache/keyrig/real-blender
 DEBIAN_MIRROR ?= http://deb.debian.org/debian
-REAL_BLENDER := REAL_BLENDER_CACHE=$(REAL_BLENDER_CACHE) DEBIAN_MIRROR=$(DEBIAN_MIRROR) PYTHON=$(PY) tools/real_blender/root.sh
+REAL_BLENDER := REAL_BLENDER_CACHE=$(REAL_BLENDER_CACHE) DEBIAN_MIRROR=$(DEBIAN_MIRROR) PYTHON=$(PY) \
+	tools/real_blender/root.sh
 IN_ROOT := $(CURDIR)/tools/real_blender/in_root.sh
 SCREENSHOTS := out/blender
 

@@ -23,7 +23,7 @@ STAMP=.keyrig-root-complete
 PYTEST_PIN=$(grep -E '^pytest==' "$CHECKOUT/requirements/dev.txt")
 
 setup_failed() {
-  echo "real-blender: FAILED to set up the Debian 13 root with Blender: $* (not a KeyRig failure, but the tier did not run)" >&2
+  echo "real-blender: FAILED, the Debian 13 root with Blender could not be set up: $*; the tier did not run" >&2
   exit 1
 }
 
@@ -40,7 +40,7 @@ host_tools() {
 build_root() {
   local build=$1 status=0
   wget -q --tries=3 --timeout=30 -O /dev/null "$MIRROR/dists/$SUITE/Release" ||
-    setup_failed "the Debian mirror $MIRROR is unreachable"
+    setup_failed "the Debian mirror $MIRROR is unreachable (outside the project)"
   # In a mount namespace of its own: debootstrap mounts proc and sys in the target, and a killed
   # run must not leave them mounted.
   unshare --mount --propagation private debootstrap --variant=minbase "$SUITE" "$build" "$MIRROR" || status=$?
@@ -115,6 +115,8 @@ inside() {
   exec chroot "$root" env -i PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
     HOME=/root LANG=C.UTF-8 "$@"
 }
+
+[ "$(id -u)" = 0 ] || { echo "real-blender: $0 needs root (debootstrap, chroot, mounts)" >&2; exit 1; }
 
 case "${1:-}" in
   ensure) ensure ;;

@@ -16,10 +16,10 @@ import sys
 import pytest
 
 # Blender 4.3's extension installer never closes the pipe of the blender_ext.py process it starts
-# (the Popen in bl_pkg/bl_extension_utils.py, command_output_from_json_0, has no `with`; 4.2.x and
-# 4.4+ have one), so each install and uninstall ends in a ResourceWarning there, which the suite's
-# `filterwarnings = error` turns into an error of whichever test is running.  Only that module's
-# ResourceWarnings are let through: KeyRig's, and every other warning, still fail.
+# (the Popen in bl_pkg/bl_extension_utils.py, command_output_from_json_0, has no `with`; 4.2.23,
+# 4.5 and 5.x have one), so each install and uninstall ends in a ResourceWarning there, which
+# the suite's `filterwarnings = error` turns into an error of whichever test is running.  Only that
+# module's ResourceWarnings are let through: KeyRig's, and every other warning, still fail.
 BLENDER_43_PIPE_LEAK = "ignore::ResourceWarning:bl_pkg.bl_extension_utils"
 
 
