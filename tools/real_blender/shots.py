@@ -54,6 +54,10 @@ def bouncing_ball(context: bpy.types.Context) -> None:
     context.scene.frame_end = 50
 
 
+#: The Retime panel's pins in the pins shot: (old frame, new frame).
+PINS = ((1, 1), (13, 19), (50, 56))
+
+
 def bouncing_ball_with_pins(context: bpy.types.Context) -> None:
     """The ball, with the Retime panel's pins slowing the first fall: frame 13 lands on 19."""
     bouncing_ball(context)
@@ -61,8 +65,6 @@ def bouncing_ball_with_pins(context: bpy.types.Context) -> None:
         pin = context.scene.keyrig_retime.pins.add()
         pin.old, pin.new = old, new
 
-
-PINS = ((1, 1), (13, 19), (50, 56))
 
 SHOTS = [
     Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
