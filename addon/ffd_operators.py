@@ -143,6 +143,16 @@ def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, paddin
     return ffd.Lattice(origin, axes, degrees, basis)
 
 
+def draw_divisions(layout: bpy.types.UILayout, data, name: str, text: str) -> None:
+    """An (l, m, n) property as one row of three fields under a split label, as Blender draws a
+    vector's components in a narrow sidebar (a column of three wastes the height)."""
+    split = layout.split(factor=0.4, align=True)
+    split.use_property_split = False  # inherited, it would stack the three fields again
+    split.alignment = "RIGHT"
+    split.label(text=text)
+    split.row(align=True).prop(data, name, text="")
+
+
 class _TargetProperties:
     target: StringProperty(
         name="Object", description="The object to work on, by name (for scripts); empty: the "
@@ -217,10 +227,12 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         layout.use_property_split = True
-        layout.prop(self, "divisions")
+        draw_divisions(layout, self, "divisions", "Divisions")
         for name in ("basis", "orientation", "padding", "strength", "outside"):
             layout.prop(self, name)
         obj = context.active_object
+        if obj is not None and ffd_rig.targets_of_cage(obj):
+            obj = obj.parent  # the new cage is active: its groups are the target's
         if obj is not None and obj.type == "MESH":
             layout.prop_search(self, "vertex_group", obj, "vertex_groups")
         else:

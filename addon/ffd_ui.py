@@ -23,6 +23,7 @@ from .ffd_operators import (
     KEYRIG_OT_ffd_reset,
     KEYRIG_OT_ffd_set_resolution,
     LatticeProperties,
+    draw_divisions,
 )
 
 #: Characters per line of a wrapped warning in the sidebar at its default width.
@@ -82,7 +83,7 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     _button(row, KEYRIG_OT_ffd_apply, rig, text="Apply", icon="CHECKMARK")
     _button(row, KEYRIG_OT_ffd_bake_shape_key, rig, text="Bake Shape Key", icon="SHAPEKEY_DATA")
     column = box.column(align=True)
-    column.prop(settings, "resolution")
+    draw_divisions(column, settings, "resolution", "Resolution")
     button = _button(column, KEYRIG_OT_ffd_set_resolution, rig, text="Set Resolution",
                      icon="MOD_SUBSURF")
     button.divisions = settings.resolution
@@ -95,12 +96,14 @@ def _button(layout: bpy.types.UILayout, operator: type, rig: ffd_rig.Rig, **opti
 
 
 def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd) -> None:
-    column = layout.column()
+    box = layout.box()
+    box.label(text="New FFD", icon="ADD")
+    column = box.column()
     column.use_property_split = True
-    column.prop(settings, "divisions")
+    draw_divisions(column, settings, "divisions", "Divisions")
     for name in ("basis", "orientation", "padding", "outside"):
         column.prop(settings, name)
-    button = layout.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
+    button = box.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
     for name in ("divisions", "basis", "orientation", "padding", "outside"):
         setattr(button, name, getattr(settings, name))
 

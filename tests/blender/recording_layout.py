@@ -37,7 +37,7 @@ class RecordingLayout:
     def _nested(self, *args, **kwargs) -> "RecordingLayout":
         return RecordingLayout(self.calls)
 
-    row = column = box = grid_flow = _nested
+    row = column = box = grid_flow = split = _nested
 
     def template_list(self, list_type: str, list_id: str, data, property_name: str, active_data,
                       active_property: str, **kwargs) -> None:

@@ -66,6 +66,15 @@ def bouncing_ball_with_pins(context: bpy.types.Context) -> None:
         pin.old, pin.new = old, new
 
 
+def suzanne(context: bpy.types.Context) -> None:
+    """Suzanne, smooth-shaded, the only selected object, ready for an FFD."""
+    bpy.ops.mesh.primitive_monkey_add()
+    monkey = context.view_layer.objects.active
+    monkey.name = "Suzanne"
+    for polygon in monkey.data.polygons:
+        polygon.use_smooth = True
+
+
 SHOTS = [
     Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
          "keyrig.interpolate", dict(mode="TCB", tension=0.3, bias=-0.3)),
@@ -75,5 +84,5 @@ SHOTS = [
          "keyrig.retime_scale", dict(factor=1.25)),
     Shot("dope-sheet-retime-fps", "DOPESHEET_EDITOR", bouncing_ball,
          "keyrig.retime_fps", dict(fps_to=30.0)),
-    Shot("view-3d-sidebar", "VIEW_3D", bouncing_ball, regions=("UI",)),
+    Shot("view-3d-ffd", "VIEW_3D", suzanne, "keyrig.ffd_add", dict(divisions=(2, 3, 4), basis="BERNSTEIN")),
 ]
