@@ -84,6 +84,20 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         cls.poll_message_set("Needs a scene")
         return False
 
+    def draw(self, context: bpy.types.Context) -> None:
+        """The redo panel: the operator's own options, then where it applies; Exclude only for
+        the Whole Scene, the only scope it affects."""
+        layout = self.layout
+        layout.use_property_split = True
+        self.draw_own(layout)
+        layout.prop(self, "scope")
+        layout.prop(self, "subframes")
+        if self.scope == "SCENE":
+            layout.prop(self, "exclude")
+
+    def draw_own(self, layout: bpy.types.UILayout) -> None:
+        raise NotImplementedError
+
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
         raise NotImplementedError
 
@@ -206,6 +220,10 @@ class KEYRIG_OT_retime_scale(_RetimeOperator, bpy.types.Operator):
             self.pivot = context.scene.frame_current
         return self.execute(context)
 
+    def draw_own(self, layout: bpy.types.UILayout) -> None:
+        layout.prop(self, "factor")
+        layout.prop(self, "pivot")
+
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
         return timing.AffineMap(self.factor, self.pivot)
 
@@ -231,6 +249,10 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
             self.fps_from = render.fps / render.fps_base
         return self.execute(context)
 
+    def draw_own(self, layout: bpy.types.UILayout) -> None:
+        layout.prop(self, "fps_from")
+        layout.prop(self, "fps_to")
+
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
         return timing.FrameRateMap(timing.frame_rate(self.fps_from), timing.frame_rate(self.fps_to))
 
@@ -249,6 +271,18 @@ class KEYRIG_OT_retime_pins(_RetimeOperator, bpy.types.Operator):
                              description="Old frame to new frame; olds and news must both increase")
     ease: FloatProperty(name="Ease", default=0.0, min=0.0, max=0.95, subtype="FACTOR",
                         description="Slow in and out of every pin (0: the plain monotone timing curve)")
+
+    def draw_own(self, layout: bpy.types.UILayout) -> None:
+        # Each pin stays editable here: changing one re-runs the retime from the redo panel.
+        column = layout.column(align=True)
+        column.use_property_split = False  # one "Old | New" row per pin, full width
+        column.label(text="Pins")
+        for pin in self.pins:
+            row = column.row(align=True)
+            row.prop(pin, "old", text="Old")
+            row.prop(pin, "new", text="New")
+        layout.prop(self, "ease")
+        layout.prop(self, "measure")
 
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
         return timing.PinMap([(pin.old, pin.new) for pin in self.pins], ease=self.ease)

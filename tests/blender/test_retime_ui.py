@@ -85,3 +85,35 @@ def test_key_menus_offer_the_retime_commands(keyrig, scene) -> None:
     assert [text for _, text, _, _ in buttons[1:]] == keyrig.retime_ui.fps_presets()
     for idname, text, _, button in buttons[1:]:
         assert idname == "keyrig.retime_fps" and vars(button) == {"preset": text}
+
+
+def _redo_panel(operator_type: type, **values) -> RecordingLayout:
+    """What the redo panel of a retime operator draws for these property values."""
+    operator = SimpleNamespace(layout=RecordingLayout(), **{"scope": "AUTO", **values})
+    operator.draw_own = lambda layout: operator_type.draw_own(operator, layout)
+    operator_type.draw(operator, bpy.context)
+    return operator.layout
+
+
+@pytest.mark.parametrize("scope", ["AUTO", "SCENE"])
+def test_retime_redo_panels_show_exclude_only_for_the_whole_scene(keyrig, scene, scope) -> None:
+    retime = keyrig.retime
+    layouts = {
+        retime.KEYRIG_OT_retime_scale: ["factor", "pivot"],
+        retime.KEYRIG_OT_retime_fps: ["fps_from", "fps_to"],
+        retime.KEYRIG_OT_retime_pins: ["ease", "measure"],
+    }
+    for operator_type, own in layouts.items():
+        layout = _redo_panel(operator_type, scope=scope, pins=[])
+        names = [name for _, name in layout.calls["prop"]]
+        assert names == own + ["scope", "subframes"] + (["exclude"] if scope == "SCENE" else []), operator_type
+        properties = _rna_properties(operator_type.bl_idname)
+        assert all(name in properties for name in names)
+
+
+def test_the_pins_redo_panel_lets_each_pin_be_edited(keyrig, scene) -> None:
+    pins = [SimpleNamespace(old=1.0, new=1.0), SimpleNamespace(old=13.0, new=19.0)]
+    layout = _redo_panel(keyrig.retime.KEYRIG_OT_retime_pins, pins=pins)
+    edited = [(data, name) for data, name in layout.calls["prop"] if data in pins]
+    assert edited == [(pins[0], "old"), (pins[0], "new"), (pins[1], "old"), (pins[1], "new")]
+    assert set(keyrig.retime.KEYRIG_PG_retime_pin.bl_rna.properties.keys()) >= {"old", "new"}
