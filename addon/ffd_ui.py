@@ -75,7 +75,7 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     node_inputs.draw(column, modifier, ids[ffd_nodes.STRENGTH], text="Strength", slider=True)
     node_inputs.draw_with_attribute(column, modifier, ids[ffd_nodes.MASK], "Mask", "Vertex Group")
     if rig.lattice.basis == "BERNSTEIN":
-        node_inputs.draw(column, modifier, ids[ffd_nodes.EXTRAPOLATE], text="Extrapolate Outside")
+        node_inputs.draw(column, modifier, ids[ffd_nodes.EXTRAPOLATE], text="Extrapolate")
     row = box.row(align=True)
     _button(row, KEYRIG_OT_ffd_reset, rig, icon="LOOP_BACK")
     _button(row, KEYRIG_OT_ffd_remove, rig, text="Remove", icon="X")

@@ -37,7 +37,7 @@ class _InterpolatePanel:
 
     def draw(self, context: bpy.types.Context) -> None:
         settings = _settings(context)
-        grid = self.layout.grid_flow(row_major=True, columns=3, even_columns=True, align=True)
+        grid = self.layout.grid_flow(row_major=True, columns=2, even_columns=True, align=True)
         for identifier, label, description, icon in MODES:
             button = grid.operator(KEYRIG_OT_interpolate.bl_idname, text=label, icon=icon)
             for name in OPTION_NAMES:

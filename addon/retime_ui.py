@@ -153,11 +153,11 @@ class _RetimePanel:
         row.prop(settings, "factor")
         row.prop(settings, "pivot")
         _copy(box.operator(KEYRIG_OT_retime_scale.bl_idname, text="Scale Timing"), settings, "factor", "pivot")
-        box.label(text=_safe_duration(scene, lambda: timing.AffineMap(settings.factor, settings.pivot)))
+        _draw_duration(box, _safe_duration(scene, lambda: timing.AffineMap(settings.factor, settings.pivot)))
 
         box = layout.box()
         box.label(text="Frame Rate", icon="TIME")
-        grid = box.grid_flow(columns=2, even_columns=True, align=True)
+        grid = box.grid_flow(row_major=True, columns=0, even_columns=True, align=True)
         for name in fps_presets():
             button = grid.operator(KEYRIG_OT_retime_fps.bl_idname, text=name)
             _copy(button, settings)
@@ -166,7 +166,7 @@ class _RetimePanel:
         row.prop(settings, "fps_from")
         row.prop(settings, "fps_to")
         _copy(box.operator(KEYRIG_OT_retime_fps.bl_idname, text="Convert"), settings, "fps_from", "fps_to")
-        box.label(text=_safe_duration(scene, lambda: timing.FrameRateMap(
+        _draw_duration(box, _safe_duration(scene, lambda: timing.FrameRateMap(
             timing.frame_rate(settings.fps_from), timing.frame_rate(settings.fps_to)), settings.fps_to))
 
         box = layout.box()
@@ -185,8 +185,18 @@ class _RetimePanel:
         if not settings.pins:
             box.label(text="Add a pin for each frame to move (old → new)", icon="INFO")
             return
-        box.label(text=_safe_duration(scene, lambda: timing.PinMap([(pin.old, pin.new) for pin in settings.pins],
-                                                                    ease=settings.ease)))
+        _draw_duration(box, _safe_duration(scene, lambda: timing.PinMap(
+            [(pin.old, pin.new) for pin in settings.pins], ease=settings.ease)))
+
+
+def _draw_duration(layout: bpy.types.UILayout, text: str) -> None:
+    """The read-out on two lines, before and after ("→ ..."), so it fits Blender's default
+    sidebar width (about 290 pixels) instead of being cut short."""
+    column = layout.column(align=True)
+    before, arrow, after = text.partition(" → ")
+    column.label(text=before)
+    if arrow:
+        column.label(text=f"→ {after}")
 
 
 def _safe_duration(scene: bpy.types.Scene, make_map, rate: float | None = None) -> str:

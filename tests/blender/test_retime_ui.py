@@ -52,14 +52,18 @@ def test_duration_read_out_follows_the_settings(keyrig, scene) -> None:
     settings.factor, settings.pivot = 1.5, 1.0
     settings.fps_from, settings.fps_to = 24.0, 30.0
     labels = _draw(keyrig, "GRAPH_EDITOR").calls["label"]
-    assert "1–240: 240 frames, 10.00 s → 1–360: 360 frames, 15.00 s" in labels
+    # Before and after on two lines, each short enough for the default sidebar width.
+    scale = labels.index("→ 1–360: 360 frames, 15.00 s")
+    assert labels[scale - 1] == "1–240: 240 frames, 10.00 s"
     # Frame 1 at 24 fps is 1.25 at 30 fps, which rounds back to frame 1.
-    assert "1–240: 240 frames, 10.00 s → 1–300: 300 frames, 10.00 s" in labels
+    fps = labels.index("→ 1–300: 300 frames, 10.00 s")
+    assert labels[fps - 1] == "1–240: 240 frames, 10.00 s"
     assert labels[-1] == "Add a pin for each frame to move (old → new)"
     for old, new in ((1.0, 1.0), (240.0, 300.0)):
         pin = settings.pins.add()
         pin.old, pin.new = old, new
-    assert _draw(keyrig, "GRAPH_EDITOR").calls["label"][-1] == "1–240: 240 frames, 10.00 s → 1–300: 300 frames, 12.50 s"
+    assert _draw(keyrig, "GRAPH_EDITOR").calls["label"][-2:] == ["1–240: 240 frames, 10.00 s",
+                                                                 "→ 1–300: 300 frames, 12.50 s"]
 
 
 def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:

@@ -31,8 +31,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from shots import SHOTS, Shot  # noqa: E402 (needs the path above)
 
-#: The sidebar's width in the pictures, in pixels: wide enough for every KeyRig label.
-SIDEBAR_WIDTH = 440
+#: The sidebar's width in the pictures, in pixels: Blender's default, so the pictures show what a
+#: user first sees, and a label cut short with an ellipsis shows up in them.
+SIDEBAR_WIDTH = 291
 #: Seconds for X events just sent to reach Blender and be handled, before waiting for a redraw.
 EVENTS = 0.3
 #: The longest wait for Blender to redraw an editor (software OpenGL on busy cores), in seconds.
