@@ -91,8 +91,10 @@ PERIODIC_TOLERANCE = 1e-9
 #: Incoming and outgoing slopes this close (relatively) are one slope: the key gets ALIGNED.
 _SAME_SLOPE = 1e-12
 
-#: Bisection steps solving x(u) = frame on a Bézier segment: 2⁻⁴² ≈ 2e-13 in u.
-_BISECTION_STEPS = 42
+#: Solving x(u) = frame on a Bézier segment stops once every step moves u by less than this.
+_PARAMETER_TOLERANCE = 2e-13
+#: Safeguarded Newton steps at most: bisection alone reaches 2⁻⁴² ≈ 2e-13 in u by then.
+_SOLVE_STEPS = 42
 
 _M_HERMITE = np.array(basis.to_float(basis.M_HERMITE))
 _BSPLINE_TO_BEZIER = np.array(basis.to_float(basis.BSPLINE_TO_BEZIER))
@@ -811,6 +813,36 @@ def _bernstein(
     return w * w * w * p0 + 3.0 * w * w * u * p1 + 3.0 * w * u * u * p2 + u * u * u * p3
 
 
+def _solve_parameter(
+    x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, frames: np.ndarray
+) -> np.ndarray:
+    """u in [0, 1] with x(u) = frame, x the monotone cubic Bézier (x0, x1, x2, x3): Newton's
+    method from the linear guess, safeguarded by bisection (a step that leaves the bracket
+    [low, high] known to hold the root bisects it instead), until every step is below
+    _PARAMETER_TOLERANCE. Quadratic convergence takes ~5 steps where bisection takes 42."""
+    cubic = x3 - x0 + 3.0 * (x1 - x2)
+    square = 3.0 * (x0 - 2.0 * x1 + x2)
+    linear = 3.0 * (x1 - x0)
+    span = x3 - x0
+    u = np.clip((frames - x0) / np.where(span > 0, span, 1.0), 0.0, 1.0)
+    low, high = np.zeros(frames.shape), np.ones(frames.shape)
+    for _ in range(_SOLVE_STEPS):
+        value = ((cubic * u + square) * u + linear) * u + (x0 - frames)
+        below = value < 0
+        low = np.where(below, u, low)
+        high = np.where(below, high, u)
+        slope = (3.0 * cubic * u + 2.0 * square) * u + linear
+        newton = u - value / np.where(slope > 0, slope, 1.0)
+        # Closed bounds: a converged u sits on a bracket end, and must stay there.
+        inside = (slope > 0) & (newton >= low) & (newton <= high)
+        moved = np.where(inside, newton, 0.5 * (low + high))
+        done = np.abs(moved - u) <= _PARAMETER_TOLERANCE
+        u = moved
+        if done.all():
+            break
+    return u
+
+
 def _bezier_values(
     start: np.ndarray,
     leaving: np.ndarray,
@@ -819,7 +851,7 @@ def _bezier_values(
     frames: np.ndarray,
 ) -> np.ndarray:
     """Values of 2-D cubic Bézier segments (start, leaving, arriving, stop), each (m, 2), at frames
-    (m,): solve x(u) = frame by bisection (x is monotone when handles don't overlap), then y(u)."""
+    (m,): solve x(u) = frame (x is monotone when handles don't overlap), then y(u)."""
     # Blender's BKE_fcurve_correct_bezpart: handles whose x-lengths add up to more than the segment
     # are scaled down together so x(u) stays monotone.
     span = stop[:, 0] - start[:, 0]
@@ -829,13 +861,7 @@ def _bezier_values(
     factor = np.where(total > span, span / np.where(total > 0, total, 1.0), 1.0)[:, None]
     leaving = start + factor * (leaving - start)
     arriving = stop + factor * (arriving - stop)
-    low, high = np.zeros(frames.shape), np.ones(frames.shape)
-    for _ in range(_BISECTION_STEPS):
-        middle = 0.5 * (low + high)
-        before = _bernstein(start[:, 0], leaving[:, 0], arriving[:, 0], stop[:, 0], middle) < frames
-        low = np.where(before, middle, low)
-        high = np.where(before, high, middle)
-    u = 0.5 * (low + high)
+    u = _solve_parameter(start[:, 0], leaving[:, 0], arriving[:, 0], stop[:, 0], frames)
     return _bernstein(start[:, 1], leaving[:, 1], arriving[:, 1], stop[:, 1], u)
 
 
@@ -860,8 +886,8 @@ def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
     """The F-curve's value at each frame (any shape), with Blender's semantics for what this module
     writes: constant extrapolation outside the keys; a key's own value within KEY_SNAP of it; per
     segment by its left key's interpolation: CONSTANT holds v_k, LINEAR, BEZIER as the 2-D cubic
-    Bézier (co_k, handle_right_k, handle_left_{k+1}, co_{k+1}) with x(u) = frame solved by bisection
-    to ~2e-13 in u, SINE by Penner's formulas with the key's easing (AUTO = EASE_IN)."""
+    Bézier (co_k, handle_right_k, handle_left_{k+1}, co_{k+1}) with x(u) = frame solved by
+    safeguarded Newton to ~2e-13 in u, SINE by Penner's formulas with the key's easing (AUTO = EASE_IN)."""
     keys = _checked(keys)
     samples = np.asarray(frames, dtype=float)
     _finite(samples, "frames")

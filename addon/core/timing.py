@@ -741,6 +741,17 @@ def snap_keys(
 # --- measuring and other frames ---------------------------------------------------------------
 
 
+#: At most this many samples on one inexact segment: the deviation there is a smooth function
+#: of the frame, so the largest sample is within ~h²/8·|f″| of the true maximum, under 1e-5 of
+#: it at this spacing; more samples only cost time.
+_SEGMENT_SAMPLES = 128
+#: And at least this many, its ends included: three inside, at the quarters. The deviation
+#: vanishes at both keys (they map exactly), so on a segment it is a bump whose largest value
+#: these three catch within ~3 % for a parabola-shaped one. (16 made a 1000-key curve whose every
+#: segment is inexact cost 16,000 evaluations, 90 % of a retime.)
+_SEGMENT_SAMPLES_MIN = 5
+
+
 def max_deviation(
     before: interpolation.Keys,
     after: interpolation.Keys,
@@ -748,7 +759,8 @@ def max_deviation(
     samples: int = 2000,
 ) -> float:
     """max |after(t′) − before(f⁻¹(t′))| over `samples` evenly spaced new frames t′ from the first
-    to the last key of `after`, plus its key frames, both curves evaluated by
+    to the last key of `after` (spread over the segments the retime cannot reproduce exactly, at
+    most _SEGMENT_SAMPLES on each, when the map says which those are), plus its key frames, both curves evaluated by
     interpolation.evaluate (each needs at least 2 keys). Samples within interpolation.KEY_SNAP of a
     key of either curve (in new frames) are skipped: there Blender shows the key's own value, an
     artifact of its evaluator rather than of the retime. Float rounding (~1e-12 of the value
@@ -770,7 +782,7 @@ def max_deviation(
         # Spread the samples over the segments a retime cannot reproduce exactly; the others
         # are checked at their keys only.
         starts, ends = time_map(before.co[:-1, 0][inexact]), time_map(before.co[1:, 0][inexact])
-        per_segment = max(16, int(samples) // max(1, len(starts)))
+        per_segment = min(_SEGMENT_SAMPLES, max(_SEGMENT_SAMPLES_MIN, int(samples) // max(1, len(starts))))
         grid = np.linspace(starts, ends, per_segment, axis=-1).ravel()
     landmarks = np.sort(np.concatenate([key_frames, time_map(before.co[:, 0])]))
     index = np.clip(np.searchsorted(landmarks, grid), 1, len(landmarks) - 1)

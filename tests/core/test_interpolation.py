@@ -1322,3 +1322,31 @@ def test_malformed_keys_and_arguments():
     keys.interpolation[1] = 4  # BOUNCE passes through plan() but evaluate() does not know it
     with rejects("keys: evaluate supports CONSTANT, LINEAR, BEZIER and SINE; key 1 (frame 4.0)"):
         ip.evaluate(keys, [2.0])
+
+
+def test_the_bezier_parameter_solve_matches_plain_bisection() -> None:
+    # Monotone x components, including zero-length handles (x′ = 0 at an end, where Newton alone
+    # stalls) and handles reaching the far key; the reference is 60 bisection steps.
+    rng = np.random.default_rng(7)
+    count = 4000
+    x0 = rng.uniform(-1000, 1000, count)
+    span = rng.uniform(0.01, 50, count)
+    out = rng.choice([0.0, 1 / 3, 1.0], count) * rng.uniform(0, 1, count)
+    back = rng.choice([0.0, 1 / 3, 1.0], count) * rng.uniform(0, 1, count)
+    total = np.maximum(out + back, 1.0)
+    x1, x2, x3 = x0 + span * out / total, x0 + span * (1 - back / total), x0 + span
+    frames = x0 + span * rng.uniform(0, 1, count)
+
+    def x_of(u):
+        w = 1 - u
+        return w**3 * x0 + 3 * w * w * u * x1 + 3 * w * u * u * x2 + u**3 * x3
+
+    low, high = np.zeros(count), np.ones(count)
+    for _ in range(60):
+        middle = (low + high) / 2
+        below = x_of(middle) < frames
+        low, high = np.where(below, middle, low), np.where(below, high, middle)
+    solved = ip._solve_parameter(x0, x1, x2, x3, frames)
+    assert (np.abs(x_of(solved) - frames) <= 1e-12 * (np.abs(x0) + span)).all()
+    flat = (np.abs(out) < 1e-12) | (np.abs(back) < 1e-12)
+    np.testing.assert_allclose(solved[~flat], (low + high)[~flat] / 2, rtol=0, atol=1e-9)
