@@ -177,8 +177,7 @@ def rigs(context: bpy.types.Context, target: str, modifier: str = "") -> list[ff
     found: list[ffd_rig.Rig] = []
     objects = _selected(context, target)
     for obj in objects:
-        own = ffd_rig.find_modifier(obj, modifier)
-        for owner, item in [(obj, own)] if own is not None else ffd_rig.targets_of_cage(obj):
+        for owner, item in ffd_rig.ffds_of(obj, modifier):
             if all(rig.modifier != item for rig in found):
                 try:
                     found.append(ffd_rig.Rig.of(owner, item))
@@ -260,17 +259,17 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
                 raise Refusal(f"'{obj.name}' has no vertex group '{self.vertex_group}'")
             lattice = fit(obj, degrees, self.basis, self.padding, self.orientation)
             plans.append((obj, lattice))
-        cage = None
+        cages = []
         for obj, lattice in plans:
-            cage = ffd_rig.add_cage(context, obj, lattice)
-            ffd_rig.add_modifier(obj, lattice, cage, self.strength, self.outside == "EXTRAPOLATE",
+            cages.append(ffd_rig.add_cage(context, obj, lattice))
+            ffd_rig.add_modifier(obj, lattice, cages[-1], self.strength, self.outside == "EXTRAPOLATE",
                                  self.vertex_group)
         for obj in context.view_layer.objects:
             obj.select_set(False)
-        for obj, _lattice in plans:
-            ffd_rig.cage_of(ffd_rig.find_modifier(obj)).select_set(True)
-        context.view_layer.objects.active = cage
-        label = ffd_rig.Rig.of(plans[0][0], ffd_rig.find_modifier(plans[0][0])).label
+        for cage in cages:
+            cage.select_set(True)
+        context.view_layer.objects.active = cage = cages[-1]
+        label = ffd_rig.lattice_label(plans[0][1])
         skipped = len(targets) - len(meshes)
         notes = [f"skipped {_plural(skipped, 'object')} that are not meshes"] if skipped else []
         points = int(np.prod([degree + 1 for degree in degrees]))
@@ -340,7 +339,7 @@ class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
             if rig.cage.data.shape_keys is not None or len(rig.cage.modifiers):
                 raise Refusal(f"Cage '{rig.cage.name}' has shape keys or modifiers (hooks), which "
                               "a new set of control points would lose")
-            points = ffd_rig.control_points(rig)
+            old_points = points = ffd_rig.control_points(rig)
             exact = rig.lattice.basis == "BERNSTEIN" and all(
                 new >= old for new, old in zip(degrees, rig.lattice.degrees))
             if exact:
@@ -350,17 +349,17 @@ class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
             else:
                 lattice = ffd.Lattice(rig.lattice.origin, rig.lattice.axes, degrees, rig.lattice.basis)
                 points = ffd.refit(rig.lattice, points, degrees)
-            plans.append((rig, lattice, points, exact))
+            plans.append((rig, old_points, lattice, points, exact))
         deviations = []
-        for rig, lattice, points, exact in plans:
+        for rig, old_points, lattice, points, exact in plans:
             if not exact:
-                deviations.append(_refit_deviation(rig, lattice, points))
+                deviations.append(_refit_deviation(rig, old_points, lattice, points))
             old_mesh = rig.cage.data
             rig.cage.data = ffd_rig.new_cage_mesh(old_mesh.name, lattice, points)
             if old_mesh.users == 0:
                 bpy.data.meshes.remove(old_mesh)
             ffd_rig.switch_tree(rig.modifier, lattice)
-        label = ffd_rig.Rig.of(plans[0][0].obj, plans[0][0].modifier).label
+        label = ffd_rig.lattice_label(plans[0][2])
         where = f"'{work[0].obj.name}'" if len(work) == 1 else _plural(len(work), "object")
         if not deviations:
             return f"Set the FFD of {where} to {label} by exact degree elevation"
@@ -370,11 +369,12 @@ class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
         return f"Set the FFD of {where} to {label} by a least-squares refit"
 
 
-def _refit_deviation(rig: ffd_rig.Rig, lattice: ffd.Lattice, points: np.ndarray) -> float:
+def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Lattice,
+                     points: np.ndarray) -> float:
     """How far the refit moves the mesh's vertices (at most 100,000 of them, evenly picked)."""
     positions = ffd_rig.read_positions(rig.obj.data)
     positions = positions[:: max(1, len(positions) // 100_000)]
-    before = ffd.deform(rig.lattice, ffd_rig.control_points(rig), positions)
+    before = ffd.deform(rig.lattice, old_points, positions)
     after = ffd.deform(lattice, points, positions)
     return float(np.abs(after - before).max()) if len(positions) else 0.0
 

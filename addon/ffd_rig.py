@@ -63,6 +63,19 @@ def targets_of_cage(cage: bpy.types.Object) -> list[tuple[bpy.types.Object, bpy.
             if cage_of(modifier) == cage]
 
 
+def ffds_of(obj: bpy.types.Object, name: str = "") -> list[tuple[bpy.types.Object, bpy.types.Modifier]]:
+    """The (object, modifier) pairs `obj` stands for: its own KeyRig FFD (find_modifier), or,
+    when it has none, the FFDs it is the cage of."""
+    own = find_modifier(obj, name)
+    return [(obj, own)] if own is not None else targets_of_cage(obj)
+
+
+def lattice_label(lattice: ffd.Lattice) -> str:
+    """E.g. "3×4×5 Bernstein": the control points per axis and the basis."""
+    counts = "×".join(str(count) for count in lattice.shape)
+    return f"{counts} {lattice.basis.title().replace('Bspline', 'B-spline')}"
+
+
 @dataclass
 class Rig:
     """One KeyRig FFD as found in the data: the object, its modifier, the lattice the modifier's
@@ -85,9 +98,7 @@ class Rig:
 
     @property
     def label(self) -> str:
-        counts = "×".join(str(count) for count in self.lattice.shape)
-        basis = self.lattice.basis.title().replace("Bspline", "B-spline")
-        return f"{counts} {basis}"
+        return lattice_label(self.lattice)
 
     def cage_problem(self) -> str | None:
         """Why the cage cannot drive the modifier, in the user's words, or None when it can."""

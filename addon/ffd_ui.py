@@ -44,8 +44,7 @@ def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
     obj = context.active_object
     if obj is None:
         return None
-    modifier = ffd_rig.find_modifier(obj)
-    pairs = [(obj, modifier)] if modifier is not None else ffd_rig.targets_of_cage(obj)
+    pairs = ffd_rig.ffds_of(obj)
     if not pairs:
         return None
     try:
