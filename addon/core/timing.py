@@ -281,33 +281,77 @@ class AffineMap(TimeMap):
 
 
 class FrameRateMap(AffineMap):
-    """Frame-rate conversion keeping the motion in seconds: frame t at rate r is t/r seconds
-    (frame 0 is 0 s), so f(t) = t·rate_to/rate_from, an AffineMap with pivot 0 and offset 0. The
-    rates go through frame_rate (29.97 is 30000/1001) and `exact_factor` is the exact Fraction
-    p/q; f(t) is computed as t·p/q in float64, one exact product (while |t·p| < 2⁵³) and one
-    correctly rounded division, so integer frames that map to integers map exactly and
-    24 → 30 → 24 is bit-exact on integer frames."""
+    """Frame-rate conversion keeping the motion in seconds: frame t at rate r is (t − pivot)/r
+    seconds after the pivot frame, so f(t) = pivot + (t − pivot)·rate_to/rate_from, an AffineMap
+    whose pivot stays where it is (a shot starting at 1001 keeps starting at 1001; the default
+    pivot 0 counts seconds from frame 0). The rates go through frame_rate (29.97 is 30000/1001)
+    and `exact_factor` is the exact Fraction p/q; f(t) is computed as pivot + (t − pivot)·p/q in
+    float64: for whole frames and a whole pivot one exact product (while |(t − pivot)·p| < 2⁵³),
+    one correctly rounded division and one exact sum, so whole frames that map to whole frames
+    map exactly and 24 → 30 → 24 is bit-exact on them."""
 
-    def __init__(self, rate_from: RateLike, rate_to: RateLike) -> None:
+    def __init__(self, rate_from: RateLike, rate_to: RateLike, pivot: float = 0.0) -> None:
         self.rate_from = _rate(rate_from, "rate_from")
         self.rate_to = _rate(rate_to, "rate_to")
         self.exact_factor = self.rate_to / self.rate_from
-        super().__init__(float(self.exact_factor))
+        super().__init__(float(self.exact_factor), pivot)
         self._numerator = float(self.exact_factor.numerator)
         self._denominator = float(self.exact_factor.denominator)
 
     def __repr__(self) -> str:
-        return f"FrameRateMap({self.rate_from}, {self.rate_to})"
+        return f"FrameRateMap({self.rate_from}, {self.rate_to}, pivot={self.pivot!r})"
 
     def _map(self, frames: np.ndarray) -> np.ndarray:
-        return frames * self._numerator / self._denominator
+        return self.pivot + (frames - self.pivot) * self._numerator / self._denominator
 
     def _inverse(self, frames: np.ndarray) -> np.ndarray:
-        return frames * self._denominator / self._numerator
+        return self.pivot + (frames - self.pivot) * self._denominator / self._numerator
 
     def inverted(self) -> FrameRateMap:
-        """The conversion back, FrameRateMap(rate_to, rate_from)."""
-        return FrameRateMap(self.rate_to, self.rate_from)
+        """The conversion back about the same pivot, FrameRateMap(rate_to, rate_from, pivot)."""
+        return FrameRateMap(self.rate_to, self.rate_from, self.pivot)
+
+
+class LocalTimeMap(TimeMap):
+    """A time map given in scene frames, acting on frames of another clock: g = m⁻¹ ∘ f ∘ m with
+    m(t) = scale·t + offset taking local frames to scene frames (an NLA strip's action time in
+    tweak mode: Blender's own mapping is affine there). So a key shown at scene frame m(t) lands
+    where f puts that scene frame. g′(t) = f′(m(t)) (the scales cancel), from the same side when
+    scale > 0 and from the other side when scale < 0 (a reversed strip runs its clock backwards),
+    so g is strictly increasing whenever f is. scale is finite and non-zero, offset finite;
+    ValueError naming the argument otherwise."""
+
+    def __init__(self, time_map: TimeMap, scale: float, offset: float) -> None:
+        self.time_map = _time_map(time_map)
+        self.scale = checks.finite(scale, "scale")
+        if self.scale == 0.0:
+            raise ValueError("scale must be non-zero, got 0.0")
+        self.offset = checks.finite(offset, "offset")
+
+    def __repr__(self) -> str:
+        return f"LocalTimeMap({self.time_map!r}, scale={self.scale!r}, offset={self.offset!r})"
+
+    def pieces(self) -> tuple[np.ndarray, int] | None:
+        pieces = self.time_map.pieces()
+        if pieces is None:
+            return None
+        breakpoints, degree = pieces
+        return np.sort(self._local(np.asarray(breakpoints, dtype=float))), degree
+
+    def _scene(self, frames: np.ndarray) -> np.ndarray:
+        return self.scale * frames + self.offset
+
+    def _local(self, frames: np.ndarray) -> np.ndarray:
+        return (frames - self.offset) / self.scale
+
+    def _map(self, frames: np.ndarray) -> np.ndarray:
+        return self._local(self.time_map._map(self._scene(frames)))
+
+    def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
+        return self.time_map._derivative(self._scene(frames), left == (self.scale > 0))
+
+    def _inverse(self, frames: np.ndarray) -> np.ndarray:
+        return self._local(self.time_map._inverse(self._scene(frames)))
 
 
 def _pins(pins: object) -> np.ndarray:
@@ -760,20 +804,23 @@ def max_deviation(
 ) -> float:
     """max |after(t′) − before(f⁻¹(t′))| over `samples` evenly spaced new frames t′ from the first
     to the last key of `after` (spread over the segments the retime cannot reproduce exactly, at
-    most _SEGMENT_SAMPLES on each, when the map says which those are), plus its key frames, both curves evaluated by
-    interpolation.evaluate (each needs at least 2 keys). Samples within interpolation.KEY_SNAP of a
-    key of either curve (in new frames) are skipped: there Blender shows the key's own value, an
+    most _SEGMENT_SAMPLES on each, when the map says which those are), plus its key frames, both
+    curves evaluated by interpolation.evaluate. A lone key (or none) is the whole curve: the
+    result is its value's change, 0 for a retime. Samples within interpolation.KEY_SNAP of a key
+    of either curve (in new frames) are skipped: there Blender shows the key's own value, an
     artifact of its evaluator rather than of the retime. Float rounding (~1e-12 of the value
     range) for affine and frame-rate maps; for pin maps and speed ramps with boundaries between
     keys, the real cost of keeping cubic keys, for the operator to report. samples is an
-    int >= 2."""
+    int >= 2; `before` and `after` have as many keys (ValueError naming `after` otherwise)."""
     if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
         raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
     before, after = _keys(before), _keys(after)
     time_map = _time_map(time_map)
-    for name, curve in (("before", before), ("after", after)):
-        if len(curve.co) < 2:
-            raise ValueError(f"{name}: need at least 2 keys, got {len(curve.co)}")
+    if len(before.co) != len(after.co):
+        raise ValueError(f"after: must have as many keys as before ({len(before.co)}), got {len(after.co)}")
+    if len(before.co) < 2:
+        # A lone key is the whole curve: the retime moves it and keeps its value.
+        return float(np.max(np.abs(after.co[:, 1] - before.co[:, 1]), initial=0.0))
     key_frames = after.co[:, 0]
     inexact = _inexact_segments(before, time_map)
     if inexact.all():

@@ -154,6 +154,53 @@ def test_24_to_30_and_back_is_bit_exact_on_integer_frames():
     np.testing.assert_array_equal(restored.co, keys.co)
 
 
+def test_frame_rate_map_keeps_its_pivot_and_real_time_after_it():
+    # A shot starting at 1001: converting 24 → 30 keeps 1001 and stretches the time after it.
+    time_map = timing.FrameRateMap(24, 30, pivot=1001.0)
+    frames = np.arange(1001.0, 1300.0)
+    np.testing.assert_array_equal(time_map(frames[::4]), 1001 + (frames[::4] - 1001) * 5 // 4)
+    np.testing.assert_array_equal(time_map.inverted()(time_map(frames)), frames)
+    # Math to illustrate: seconds after the pivot are kept, (t − 1001)/24 = (f(t) − 1001)/30.
+    np.testing.assert_allclose((time_map(frames) - 1001) / 30, (frames - 1001) / 24, rtol=0, atol=1e-12)
+    assert time_map.inverted().pivot == 1001.0
+
+
+def test_local_time_map_is_the_scene_map_seen_through_the_strip():
+    # A strip that plays action frame t at scene frame 100 + 2t (scale 2, starting at 100).
+    scene_map = timing.AffineMap(2.0, pivot=101.0)
+    local = timing.LocalTimeMap(scene_map, 2.0, 100.0)
+    t = np.array([0.5, 5.5, 10.5])
+    # Math to illustrate: action 0.5 shows at scene 101 (the pivot: stays), 5.5 at 111 → 121,
+    # which is action 10.5; 10.5 at 121 → 141, action 20.5.
+    np.testing.assert_allclose(local(t), [0.5, 10.5, 20.5])
+    np.testing.assert_allclose(local.inverse(local(t)), t)
+    np.testing.assert_allclose(local.derivative(t), 2.0)
+    # Pieces come back in local frames, in order even for a reversed clock.
+    pins = timing.PinMap(PINS)
+    reversed_clock = timing.LocalTimeMap(pins, -0.5, 20.0)
+    breakpoints, degree = reversed_clock.pieces()
+    np.testing.assert_allclose(breakpoints, sorted((np.array(PINS)[:, 0] - 20.0) / -0.5))
+    assert degree == 3
+    frames = np.linspace(-100.0, 60.0, 50)
+    assert np.all(np.diff(reversed_clock(frames)) > 0)
+
+
+def test_local_time_map_swaps_the_sides_of_a_reversed_clock():
+    ramp = timing.SpeedRamp([(10.0, 20.0, 2.0)])
+    forward, backward = timing.LocalTimeMap(ramp, 1.0, 0.0), timing.LocalTimeMap(ramp, -1.0, 0.0)
+    # At scene frame 10 the ramp is 1 from the left, 1/2 from the right; local frame −10 of a
+    # reversed clock is scene frame 10, approached from the right when coming from the left.
+    assert forward.derivative(10.0, "LEFT") == 1.0 and forward.derivative(10.0, "RIGHT") == 0.5
+    assert backward.derivative(-10.0, "LEFT") == 0.5 and backward.derivative(-10.0, "RIGHT") == 1.0
+
+
+@pytest.mark.parametrize("scale, offset, argument", [(0.0, 1.0, "scale"), (math.nan, 1.0, "scale"),
+                                                      (1.0, math.inf, "offset")])
+def test_local_time_map_refuses_a_clock_that_is_not_one(scale, offset, argument):
+    with pytest.raises(ValueError, match=argument):
+        timing.LocalTimeMap(timing.AffineMap(2.0), scale, offset)
+
+
 @pytest.mark.parametrize("rate", timing.FRAME_RATES, ids=str)
 def test_blender_fps_gives_fps_over_base_equal_to_the_rate(rate):
     fps, fps_base = timing.blender_fps(rate)
@@ -683,6 +730,20 @@ def test_max_deviation_measures_a_known_mismatch():
     # math to illustrate: measured against the identity, after(t′) = t′/2 but before(t′) =
     # min(t′, 10); they differ most at t′ = 10 (an after key): |5 − 10| = 5.
     assert timing.max_deviation(before, after, timing.AffineMap(1.0)) == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("count", [0, 1])
+def test_max_deviation_of_a_lone_key_is_zero(count):
+    keys = catmull_rom(np.array([12.0, 30.0]), np.array([3.5, 1.0]))
+    keys = interpolation.Keys(**{name: value[:count] for name, value in vars(keys).items()})
+    time_map = timing.PinMap(PINS)
+    assert timing.max_deviation(keys, timing.retime_keys(keys, time_map), time_map) == 0.0
+
+
+def test_max_deviation_refuses_curves_of_different_lengths():
+    keys = catmull_rom()
+    with pytest.raises(ValueError, match="after: must have as many keys as before"):
+        timing.max_deviation(keys, catmull_rom(FRAMES[:4], VALUES[:4]), timing.AffineMap(1.0))
 
 
 def test_max_deviation_is_not_fooled_by_blenders_key_snap():
