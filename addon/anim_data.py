@@ -88,11 +88,16 @@ def action_users(actions: set[bpy.types.Action]) -> dict[bpy.types.Action, list[
 
 @dataclass
 class CurveSet:
-    """F-curves gathered for an operator, with the ones it must not touch counted by reason."""
+    """F-curves gathered for an operator, with the ones it must not touch counted by reason.
+
+    ``clocks`` maps an F-curve (by ``as_pointer()``) played through the strip being tweaked in
+    NLA tweak mode to ``(scale, offset)``: its key at action frame t shows at scene frame
+    scale·t + offset.  Curves not in it play in scene time."""
 
     fcurves: list[bpy.types.FCurve] = field(default_factory=list)
     skipped: dict[str, int] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    clocks: dict[int, tuple[float, float]] = field(default_factory=dict)
 
     def skip(self, reason: str) -> None:
         self.skipped[reason] = self.skipped.get(reason, 0) + 1
@@ -106,9 +111,13 @@ class CurveSet:
         return f"skipped {', '.join(parts)}" if parts else ""
 
 
-def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | None = None) -> CurveSet:
+def editable_curves(
+    candidates: list[bpy.types.FCurve], actions_users: dict | None = None, retiming: bool = False
+) -> CurveSet:
     """Filter ``candidates`` to the F-curves a key tool may change, counting the rest by reason:
-    drivers, linked or library-overridden actions, locked curves or groups, discrete channels."""
+    drivers, linked or library-overridden actions, locked curves or groups, and, unless
+    ``retiming``, muted curves and discrete channels.  A retime changes when keys happen, never
+    their values, so discrete (bool/int/enum) and muted channels move with everything else."""
     result = CurveSet()
     actions = {fcurve.id_data for fcurve in candidates if isinstance(fcurve.id_data, bpy.types.Action)}
     users = actions_users if actions_users is not None else action_users(actions)
@@ -125,6 +134,10 @@ def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | No
             result.skip("linked")
         elif fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
             result.skip("locked")
+        elif retiming:
+            result.fcurves.append(fcurve)
+        elif fcurve.mute:
+            result.skip("muted")
         elif is_discrete(fcurve, users.get(action, [])):
             result.skip("discrete (bool/int/enum)")
         else:
@@ -132,7 +145,25 @@ def editable_curves(candidates: list[bpy.types.FCurve], actions_users: dict | No
     return result
 
 
-def gather(context: bpy.types.Context, scope: str, exclude: str = "") -> tuple[CurveSet | None, bool, str]:
+def tweak_clock(animated: bpy.types.ID) -> tuple[float, float] | None:
+    """``(scale, offset)`` taking the tweaked strip's action frames to scene frames while
+    ``animated`` is in NLA tweak mode, or None.  Blender's own mapping
+    (``nla_tweak_strip_time_to_scene``, what its key editors use) is affine; it is read at two
+    frames far apart so float32 rounding in it barely touches the scale."""
+    animation = animated.animation_data
+    if animation is None or not animation.use_tweak_mode:
+        return None
+    start, end = (animation.nla_tweak_strip_time_to_scene(frame) for frame in (0.0, _CLOCK_SPAN))
+    return (end - start) / _CLOCK_SPAN, start
+
+
+#: The frames tweak_clock reads Blender's mapping at: 0 and this (a power of two, exact).
+_CLOCK_SPAN = 1024.0
+
+
+def gather(
+    context: bpy.types.Context, scope: str, exclude: str = "", retiming: bool = False
+) -> tuple[CurveSet | None, bool, str]:
     """The F-curves a key tool works on: ``(curves, whole_curves, problem)``.
 
     ``scope``: SELECTED_KEYS (the animation editor's visible, editable F-curves; only their selected
@@ -140,6 +171,8 @@ def gather(context: bpy.types.Context, scope: str, exclude: str = "") -> tuple[C
     scene but those named in ``exclude``, comma-separated), or AUTO (SELECTED_KEYS in an animation
     editor, OBJECTS elsewhere, e.g. in background scripts).  ``whole_curves`` says every key
     counts; ``curves`` is None when there is nothing to work on, and ``problem`` says why.
+    ``retiming`` keeps discrete and muted channels (see editable_curves).  Curves of a strip in
+    NLA tweak mode get their clock (CurveSet.clocks).
     """
     editor_curves = getattr(context, "editable_fcurves", None)
     if scope == "AUTO":
@@ -147,7 +180,16 @@ def gather(context: bpy.types.Context, scope: str, exclude: str = "") -> tuple[C
     if scope == "SELECTED_KEYS":
         if editor_curves is None:
             return None, False, "no animation editor here; use the Selected Objects scope"
-        return editable_curves(list(editor_curves)), False, ""
+        candidates = list(editor_curves)
+        users = action_users({f.id_data for f in candidates if isinstance(f.id_data, bpy.types.Action)})
+        curves = editable_curves(candidates, users, retiming)
+        for fcurve in curves.fcurves:
+            for animated in users.get(fcurve.id_data, []):
+                animation = getattr(animated, "animation_data", None)
+                if animation is not None and animation.use_tweak_mode and animation.action == fcurve.id_data:
+                    curves.clocks[fcurve.as_pointer()] = tweak_clock(animated)
+                    break
+        return curves, False, ""
     if scope == "OBJECTS":
         objects = list(context.selected_objects)
         if not objects:
@@ -157,15 +199,22 @@ def gather(context: bpy.types.Context, scope: str, exclude: str = "") -> tuple[C
         objects = [obj for obj in context.scene.objects if obj.name not in excluded]
     candidates: list[bpy.types.FCurve] = []
     reasons = []
+    clocks: dict[int, tuple[float, float]] = {}
     for animated in objects:
         _, fcurves, why_empty = assigned_action(animated)
         candidates.extend(fcurves)
+        clock = tweak_clock(animated)
+        if clock is not None:
+            for fcurve in fcurves:
+                clocks.setdefault(fcurve.as_pointer(), clock)
         if why_empty:
             reasons.append(why_empty)
     if not candidates and scope == "OBJECTS":
         return None, True, "; ".join(reasons)
-    curves = editable_curves(candidates)
+    curves = editable_curves(candidates, retiming=retiming)
     curves.notes.extend(reasons)
+    kept = {fcurve.as_pointer() for fcurve in curves.fcurves}
+    curves.clocks = {pointer: clock for pointer, clock in clocks.items() if pointer in kept}
     return curves, True, ""
 
 

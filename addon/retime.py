@@ -35,6 +35,12 @@ SUBFRAMES = (
 )
 
 
+FPS_PIVOTS = (
+    ("START", "Scene Start", "The scene's start frame stays where it is (a shot at 1001 still starts at 1001)"),
+    ("FRAME", "Frame", "The frame given in Pivot Frame stays where it is (0 counts seconds from frame 0)"),
+)
+
+
 #: Retime presets hold the Retime panel's settings, pins aside; each operator takes the ones it has.
 PRESETS = preset_library.Family("retime", "Retime", settings="keyrig_retime", keys=(
     "scope", "subframes", "exclude", "factor", "pivot", "fps_from", "fps_to", "ease"))
@@ -65,12 +71,41 @@ class RetimeProperties:
 
 @dataclass
 class _Work:
-    """Everything one run will write, computed before any of it is."""
+    """Everything one run will write, computed and checked before any of it is."""
 
     whole_curves: bool
     curves: list[tuple[bpy.types.FCurve, Keys, Keys]] = field(default_factory=list)
     kept_subframe: int = 0
     deviation: float = 0.0
+    scene: _ScenePlan | None = None
+
+
+@dataclass
+class _StripPlan:
+    """One NLA strip's new frames: ``scale`` (None for transitions, which have none) fits its
+    played action range, moved with the keys when ``action_range`` is given, between its new
+    ``start`` and ``end``."""
+
+    strip: bpy.types.NlaStrip
+    start: float
+    end: float
+    scale: float | None
+    action_range: tuple[float, float] | None
+    blend: tuple[float, float]
+
+
+@dataclass
+class _ScenePlan:
+    """The Whole Scene's markers, ranges, NLA strips (in a safe write order, per track) and rate."""
+
+    markers: list[tuple[bpy.types.TimelineMarker, int]] = field(default_factory=list)
+    frame_range: tuple[int, int] = (1, 1)
+    preview_range: tuple[int, int] | None = None
+    tracks: list[list[_StripPlan]] = field(default_factory=list)
+    rate: tuple[int, float] | None = None
+
+    def strip_count(self) -> int:
+        return sum(len(track) for track in self.tracks)
 
 
 class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
@@ -106,7 +141,9 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         return None
 
     def _plan(self, curves: anim_data.CurveSet, whole_curves: bool, time_map: timing.TimeMap) -> _Work:
-        """Map every curve's keys; raises ValueError (naming the F-curve) if any cannot be mapped."""
+        """Map every curve's keys; raises ValueError (naming the F-curve) if any cannot be mapped.
+        Pivots and pins are scene frames: a curve tweaked through an NLA strip is retimed on the
+        strip's clock."""
         work = _Work(whole_curves)
         snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
@@ -115,16 +152,19 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             moving = np.ones(len(before.co), dtype=bool) if whole_curves else before.select
             if not moving.any():
                 continue
+            clock = curves.clocks.get(fcurve.as_pointer())
+            curve_map = time_map if clock is None else timing.LocalTimeMap(time_map, *clock)
             try:
-                mapped = timing.retime_keys(before, time_map, moving)
+                mapped = timing.retime_keys(before, curve_map, moving)
                 snapped = timing.snap_keys(mapped, snap, collisions, moving)
+                if whole_curves and self.measure:
+                    # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
+                    deviation = timing.max_deviation(before, snapped.keys, curve_map)
+                    work.deviation = max(work.deviation, deviation)
             except ValueError as error:
                 raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
             if collisions == "KEEP_SUBFRAME":
                 work.kept_subframe += snapped.kept_subframe
-            if whole_curves and self.measure:
-                # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
-                work.deviation = max(work.deviation, timing.max_deviation(before, snapped.keys, time_map))
             work.curves.append((fcurve, before, snapped.keys))
         return work
 
@@ -136,24 +176,32 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
-        curves, whole_curves, problem = anim_data.gather(context, self.scope, self.exclude)
+        whole_scene = self.scope == "SCENE"
+        if whole_scene:
+            tweaking = _tweaking(context.scene, self.exclude)
+            if tweaking:
+                self.report({"ERROR"}, f"Whole Scene retimes NLA strips, so it needs tweak mode off: {tweaking}; "
+                            "nothing was changed")
+                return {"CANCELLED"}
+        curves, whole_curves, problem = anim_data.gather(context, self.scope, self.exclude, retiming=True)
         if curves is None:
             self.report({"ERROR"}, f"Nothing to retime: {problem}")
             return {"CANCELLED"}
         try:
             work = self._plan(curves, whole_curves, time_map)
+            if whole_scene:
+                work.scene = _plan_scene(context.scene, time_map, self.retime_scene_rate(), self.exclude, work)
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
-        whole_scene = self.scope == "SCENE"
         if not work.curves and not whole_scene:
             skipped = curves.skipped_text()
             self.report({"ERROR"}, "No keys to retime" + (f" ({skipped})" if skipped else ""))
             return {"CANCELLED"}
         for fcurve, before, after in work.curves:
             anim_data.write_keys(fcurve, after, before, selection=False)
-        if whole_scene:
-            _retime_scene(context.scene, time_map, self.retime_scene_rate(), self.exclude)
+        if work.scene is not None:
+            _write_scene(context.scene, work.scene)
         anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in work.curves})
         self.report({"INFO"}, self._summary(work, curves.skipped_text()))
         return {"FINISHED"}
@@ -161,6 +209,9 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
     def _summary(self, work: _Work, skipped: str) -> str:
         keys = sum(len(before.co) for _, before, _ in work.curves)
         message = f"Retimed {keys} keys on {len(work.curves)} F-curve{'s' if len(work.curves) != 1 else ''}"
+        if work.scene is not None and work.scene.strip_count():
+            count = work.scene.strip_count()
+            message += f" and {count} NLA strip{'s' if count != 1 else ''}"
         if work.whole_curves and self.measure:
             message += f", max deviation {work.deviation:.3g}"
         if work.kept_subframe:
@@ -168,38 +219,150 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         return message + (f"; {skipped}" if skipped else "")
 
 
-def _retime_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude: str) -> None:
-    """Markers, frame and preview ranges and NLA strips through ``time_map``; the frame rate too."""
+def _scene_objects(scene: bpy.types.Scene, exclude: str) -> list[bpy.types.Object]:
+    excluded = {name.strip() for name in exclude.split(",") if name.strip()}
+    return [obj for obj in scene.objects if obj.name not in excluded]
+
+
+def _tweaking(scene: bpy.types.Scene, exclude: str) -> str:
+    """Names the objects of the Whole Scene in NLA tweak mode ("" if none is)."""
+    names = [f'"{obj.name}"' for obj in _scene_objects(scene, exclude)
+             if obj.animation_data is not None and obj.animation_data.use_tweak_mode]
+    return f"{', '.join(names)} {'is' if len(names) == 1 else 'are'} in NLA tweak mode" if names else ""
+
+
+def _whole_frame(frame: float, owner: bpy.types.bpy_struct, name: str, label: str) -> int:
+    """``frame`` rounded for an integer frame property, or ValueError if Blender cannot hold it
+    there (it would clamp it silently)."""
+    definition = owner.bl_rna.properties[name]
+    if not definition.hard_min <= frame <= definition.hard_max:
+        raise ValueError(f"{label} would move to frame {frame:.10g}, outside the frames Blender allows there "
+                         f"({definition.hard_min} to {definition.hard_max})")
+    return round(frame)
+
+
+def _in_range(value: float, owner: bpy.types.bpy_struct, name: str, label: str) -> float:
+    definition = owner.bl_rna.properties[name]
+    if not definition.hard_min <= value <= definition.hard_max:
+        raise ValueError(f"{label} would be {value:.6g}, outside what Blender allows "
+                         f"({definition.hard_min:.6g} to {definition.hard_max:.6g})")
+    return value
+
+
+def _plan_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude: str, work: _Work) -> _ScenePlan:
+    """Markers, frame and preview ranges and NLA strips through ``time_map``, every one checked
+    against what Blender can hold (ValueError naming the first that does not fit)."""
+    plan = _ScenePlan(rate=rate)
     for marker in scene.timeline_markers:
-        marker.frame = round(float(time_map(float(marker.frame))))
-    start, end = (round(float(frame)) for frame in time_map(np.array([scene.frame_start, scene.frame_end], float)))
+        new = float(time_map(float(marker.frame)))
+        plan.markers.append((marker, _whole_frame(new, marker, "frame", f'Marker "{marker.name}"')))
+    start, end = timing.retimed_range(scene.frame_start, scene.frame_end, time_map)
+    plan.frame_range = (_whole_frame(start, scene, "frame_start", "The scene's start"),
+                        _whole_frame(end, scene, "frame_end", "The scene's end"))
+    if scene.use_preview_range:
+        start, end = timing.retimed_range(scene.frame_preview_start, scene.frame_preview_end, time_map)
+        plan.preview_range = (_whole_frame(start, scene, "frame_preview_start", "The preview range's start"),
+                              _whole_frame(end, scene, "frame_preview_end", "The preview range's end"))
+    retimed = {fcurve.as_pointer() for fcurve, _, _ in work.curves}
+    for obj in _scene_objects(scene, exclude):
+        animation = obj.animation_data
+        if animation is None or not len(animation.nla_tracks):
+            continue
+        if obj.library is not None or not obj.is_editable:
+            raise ValueError(f'"{obj.name}" is linked, so its NLA strips cannot be retimed; '
+                             "exclude it (Exclude) or make it local")
+        for track in animation.nla_tracks:
+            plan.tracks.append(_plan_track(obj, track, time_map, retimed, work))
+    return plan
+
+
+def _plan_track(obj, track, time_map: timing.TimeMap, retimed: set[int], work: _Work) -> list[_StripPlan]:
+    """A track's strips in a write order that never pushes one into a neighbour that has not moved
+    yet: strips moving later last-first, then strips moving earlier first-first."""
+    plans = []
+    for strip in track.strips:
+        label = f'NLA strip "{strip.name}" of "{obj.name}"'
+        if strip.type not in {"CLIP", "TRANSITION"}:
+            raise ValueError(f"{label} is a {strip.type.lower()} strip, which Whole Scene cannot retime yet")
+        start, end = (float(frame) for frame in time_map(np.array([strip.frame_start, strip.frame_end])))
+        for frame in (start, end):
+            if abs(frame) > timing.MAX_FRAME:
+                raise ValueError(f"{label} would move to frame {frame:.10g}, beyond ±{timing.MAX_FRAME}")
+        length = strip.frame_end - strip.frame_start
+        stretch = (end - start) / length if length > 0 else 1.0
+        scale, action_range = None, None
+        if strip.type == "CLIP":
+            first, last = strip.action_frame_start, strip.action_frame_end
+            strip_curves = anim_data.action_fcurves(strip.action, getattr(strip, "action_slot", None)) \
+                if strip.action is not None else []
+            if any(fcurve.as_pointer() in retimed for fcurve in strip_curves):
+                # Its keys move with the retime, so the range of them it plays moves too.
+                first, last = (float(frame) for frame in time_map(np.array([first, last])))
+                action_range = (first, last)
+            played = (last - first) * strip.repeat
+            scale = strip.scale if played <= 0 else _in_range(
+                (end - start) / played, strip, "scale", f"The scale of {label}")
+        for fcurve in strip.fcurves:
+            before = anim_data.read_keys(fcurve)
+            if not len(before.co):
+                continue
+            try:
+                after = timing.retime_keys(before, time_map)
+            except ValueError as error:
+                raise ValueError(f'{fcurve.data_path} of {label}: {error}') from None
+            if fcurve.data_path == "strip_time" and action_range is not None:
+                # Animated strip time is an action frame: it follows the action's moved keys.
+                after = _mapped_values(after, time_map)
+            work.curves.append((fcurve, before, after))
+        plans.append(_StripPlan(strip, start, end, scale, action_range,
+                                (strip.blend_in * stretch, strip.blend_out * stretch)))
+    later = sorted((plan for plan in plans if plan.start > plan.strip.frame_start), key=lambda plan: -plan.strip.frame_start)
+    earlier = sorted((plan for plan in plans if plan.start <= plan.strip.frame_start), key=lambda plan: plan.strip.frame_start)
+    return later + earlier
+
+
+def _mapped_values(keys: Keys, time_map: timing.TimeMap) -> Keys:
+    """``keys`` with every value v (frames, here) sent through the map, handle offsets in value
+    scaled by f′(v): exact for an affine map, as the keys' own retime is."""
+    out = keys.copy()
+    values = out.co[:, 1].copy()
+    out.co[:, 1] = time_map(values)
+    for handles, side in ((out.handle_left, "LEFT"), (out.handle_right, "RIGHT")):
+        handles[:, 1] = out.co[:, 1] + time_map.derivative(values, side) * (handles[:, 1] - values)
+    return out
+
+
+def _write_scene(scene: bpy.types.Scene, plan: _ScenePlan) -> None:
+    """Write a checked _ScenePlan."""
+    for marker, frame in plan.markers:
+        marker.frame = frame
+    start, end = plan.frame_range
     scene.frame_end = max(end, start)
     scene.frame_start = start
-    if scene.use_preview_range:
-        start, end = (round(float(frame)) for frame in time_map(
-            np.array([scene.frame_preview_start, scene.frame_preview_end], float)))
+    if plan.preview_range is not None:
+        start, end = plan.preview_range
         scene.frame_preview_end = max(end, start)
         scene.frame_preview_start = start
-    excluded = {name.strip() for name in exclude.split(",") if name.strip()}
-    for obj in scene.objects:
-        if obj.name not in excluded and obj.animation_data is not None:
-            for track in obj.animation_data.nla_tracks:
-                _retime_strips(list(track.strips), time_map)
-    if rate is not None:
-        scene.render.fps, scene.render.fps_base = rate
+    for track in plan.tracks:
+        for strip_plan in track:
+            _write_strip(strip_plan)
+    if plan.rate is not None:
+        scene.render.fps, scene.render.fps_base = plan.rate
 
 
-def _retime_strips(strips: list[bpy.types.NlaStrip], time_map: timing.TimeMap) -> None:
-    """Move and stretch a track's strips.  ``frame_start_ui`` moves a strip whole and
-    ``frame_end_ui`` then stretches it; strips moving later go last-first and strips moving earlier
-    first-first, so a strip is never pushed into a neighbour that has not moved yet."""
-    targets = {strip.as_pointer(): time_map(np.array([strip.frame_start, strip.frame_end])) for strip in strips}
-    later = sorted((s for s in strips if targets[s.as_pointer()][0] > s.frame_start), key=lambda s: -s.frame_start)
-    earlier = sorted((s for s in strips if targets[s.as_pointer()][0] <= s.frame_start), key=lambda s: s.frame_start)
-    for strip in later + earlier:
-        start, end = (float(frame) for frame in targets[strip.as_pointer()])
-        strip.frame_start_ui = start
-        strip.frame_end_ui = end
+def _write_strip(plan: _StripPlan) -> None:
+    """The raw setters: ``frame_start`` moves the start alone, then ``scale`` puts the end where
+    the played action range at that scale and the repeats end (Blender recomputes it);
+    ``frame_end`` is set only for strips that have no scale."""
+    strip = plan.strip
+    if plan.action_range is not None:
+        strip.action_frame_start, strip.action_frame_end = plan.action_range
+    strip.frame_start = plan.start
+    if plan.scale is not None:
+        strip.scale = plan.scale
+    else:
+        strip.frame_end = plan.end
+    strip.blend_in, strip.blend_out = plan.blend
 
 
 class KEYRIG_OT_retime_scale(_RetimeOperator, bpy.types.Operator):
@@ -239,6 +402,9 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
                             description="The rate the animation was made at (frames per second)")
     fps_to: FloatProperty(name="To", default=30.0, soft_min=1.0, soft_max=240.0,
                           description="The rate to convert to; Whole Scene also sets the scene's frame rate")
+    pivot_from: EnumProperty(name="Pivot", items=FPS_PIVOTS, default="START",
+                             description="The frame that stays where it is while the time after it stretches")
+    pivot: FloatProperty(name="Pivot Frame", default=1.0, description="The frame that stays where it is")
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         # The scene's rate is the rate converted from unless the button or the preset gives one.
@@ -252,9 +418,13 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
     def draw_own(self, layout: bpy.types.UILayout) -> None:
         layout.prop(self, "fps_from")
         layout.prop(self, "fps_to")
+        layout.prop(self, "pivot_from")
+        if self.pivot_from == "FRAME":
+            layout.prop(self, "pivot")
 
     def time_map(self, context: bpy.types.Context) -> timing.TimeMap:
-        return timing.FrameRateMap(timing.frame_rate(self.fps_from), timing.frame_rate(self.fps_to))
+        pivot = context.scene.frame_start if self.pivot_from == "START" else self.pivot
+        return timing.FrameRateMap(timing.frame_rate(self.fps_from), timing.frame_rate(self.fps_to), pivot)
 
     def retime_scene_rate(self) -> tuple[int, float]:
         return timing.blender_fps(timing.frame_rate(self.fps_to))

@@ -167,7 +167,8 @@ class _RetimePanel:
         row.prop(settings, "fps_to")
         _copy(box.operator(KEYRIG_OT_retime_fps.bl_idname, text="Convert"), settings, "fps_from", "fps_to")
         _draw_duration(box, _safe_duration(scene, lambda: timing.FrameRateMap(
-            timing.frame_rate(settings.fps_from), timing.frame_rate(settings.fps_to)), settings.fps_to))
+            timing.frame_rate(settings.fps_from), timing.frame_rate(settings.fps_to), scene.frame_start),
+            settings.fps_to))
 
         box = layout.box()
         box.label(text="Retime Pins", icon="PINNED")

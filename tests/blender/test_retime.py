@@ -49,9 +49,9 @@ def test_24_to_30_and_back_is_exact_on_key_frames(keyrig, scene, run) -> None:
         points.foreach_set("co", np.column_stack((np.arange(0, 48 * len(points), 48), HEIGHTS)).astype(np.float32).ravel())
         fcurve.update()
     before = _keys(keyrig, ball)
-    run("retime_fps", fps_from=24, fps_to=30, scope="OBJECTS")
+    run("retime_fps", fps_from=24, fps_to=30, pivot_from="FRAME", pivot=0.0, scope="OBJECTS")
     assert list(_keys(keyrig, ball)[("location", 2)].co[:, 0]) == [0, 60, 120, 180, 240, 300]
-    run("retime_fps", fps_from=30, fps_to=24, scope="OBJECTS")
+    run("retime_fps", fps_from=30, fps_to=24, pivot_from="FRAME", pivot=0.0, scope="OBJECTS")
     for path, keys in _keys(keyrig, ball).items():
         assert keys.co.tobytes() == before[path].co.tobytes(), path
 
@@ -63,18 +63,20 @@ def test_converting_the_scene_to_ntsc_sets_blenders_rate(keyrig, scene, run) -> 
     scene.timeline_markers.new("Hit", frame=48)
     assert run("retime_fps", fps_from=24, fps_to=29.97, scope="SCENE")[0] == {"FINISHED"}
     assert (scene.render.fps, scene.render.fps_base) == (30, pytest.approx(1.001))
-    # Math to illustrate: a frame f at 24 fps is f/24 s; at 30000/1001 fps that is f·30000/(1001·24).
-    assert scene.timeline_markers["Hit"].frame == round(48 * 30000 / (1001 * 24))
-    assert scene.frame_end == round(240 * 30000 / (1001 * 24))
+    # Math to illustrate: frame f at 24 fps is (f − 1)/24 s after the start, frame 1, which stays;
+    # at 30000/1001 fps that is frame 1 + (f − 1)·30000/(1001·24).
+    assert scene.timeline_markers["Hit"].frame == round(1 + 47 * 30000 / (1001 * 24))
+    assert (scene.frame_start, scene.frame_end) == (1, round(1 + 239 * 30000 / (1001 * 24)))
 
 
 def test_fps_conversion_keeps_the_motion_in_real_time(keyrig, scene, run) -> None:
     ball = _spline_ball(keyrig)
     fcurve = curves_of(keyrig, ball)[("location", 2)]
-    seconds = np.linspace(FRAMES[0] / 24, FRAMES[-1] / 24, 400)
-    old = blender_samples(fcurve, seconds * 24)
+    # Seconds after the scene's start (frame 1), the pivot of a frame-rate conversion.
+    seconds = np.linspace((FRAMES[0] - 1) / 24, (FRAMES[-1] - 1) / 24, 400)
+    old = blender_samples(fcurve, 1 + seconds * 24)
     run("retime_fps", fps_from=24, fps_to=29.97, scope="OBJECTS")
-    new = blender_samples(fcurve, seconds * 30000 / 1001)
+    new = blender_samples(fcurve, 1 + seconds * 30000 / 1001)
     np.testing.assert_allclose(new, old, atol=1e-5 * np.ptp(HEIGHTS))
 
 

@@ -104,15 +104,22 @@ def test_retime_redo_panels_show_exclude_only_for_the_whole_scene(keyrig, scene,
     retime = keyrig.retime
     layouts = {
         retime.KEYRIG_OT_retime_scale: ["factor", "pivot"],
-        retime.KEYRIG_OT_retime_fps: ["fps_from", "fps_to"],
+        retime.KEYRIG_OT_retime_fps: ["fps_from", "fps_to", "pivot_from"],
         retime.KEYRIG_OT_retime_pins: ["ease", "measure"],
     }
     for operator_type, own in layouts.items():
-        layout = _redo_panel(operator_type, scope=scope, pins=[])
+        layout = _redo_panel(operator_type, scope=scope, pins=[], pivot_from="START")
         names = [name for _, name in layout.calls["prop"]]
         assert names == own + ["scope", "subframes"] + (["exclude"] if scope == "SCENE" else []), operator_type
         properties = _rna_properties(operator_type.bl_idname)
         assert all(name in properties for name in names)
+
+
+def test_the_frame_rate_redo_panel_shows_the_pivot_frame_only_when_it_is_used(keyrig, scene) -> None:
+    fps = keyrig.retime.KEYRIG_OT_retime_fps
+    for pivot_from, shown in (("START", False), ("FRAME", True)):
+        names = [name for _, name in _redo_panel(fps, pivot_from=pivot_from).calls["prop"]]
+        assert ("pivot" in names) == shown, pivot_from
 
 
 def test_the_pins_redo_panel_lets_each_pin_be_edited(keyrig, scene) -> None:
