@@ -82,9 +82,9 @@ class _Work:
 
 @dataclass
 class _StripPlan:
-    """One NLA strip's new frames: ``scale`` (None for transitions, which have none) fits its
-    played action range, moved with the keys when ``action_range`` is given, between its new
-    ``start`` and ``end``."""
+    """One NLA strip's new frames: ``scale`` (None for transitions and meta strips, which have
+    none) fits its played action range, moved with the keys when ``action_range`` is given,
+    between its new ``start`` and ``end``; a meta strip's ``children`` are planned the same way."""
 
     strip: bpy.types.NlaStrip
     start: float
@@ -92,6 +92,7 @@ class _StripPlan:
     scale: float | None
     action_range: tuple[float, float] | None
     blend: tuple[float, float]
+    children: list[_StripPlan] = field(default_factory=list)
 
 
 @dataclass
@@ -105,7 +106,10 @@ class _ScenePlan:
     rate: tuple[int, float] | None = None
 
     def strip_count(self) -> int:
-        return sum(len(track) for track in self.tracks)
+        def count(plans: list[_StripPlan]) -> int:
+            return sum(1 + count(plan.children) for plan in plans)
+
+        return sum(count(track) for track in self.tracks)
 
 
 class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
@@ -272,18 +276,19 @@ def _plan_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude:
             raise ValueError(f'"{obj.name}" is linked, so its NLA strips cannot be retimed; '
                              "exclude it (Exclude) or make it local")
         for track in animation.nla_tracks:
-            plan.tracks.append(_plan_track(obj, track, time_map, retimed, work))
+            plan.tracks.append(_plan_strips(obj, track.strips, time_map, retimed, work))
     return plan
 
 
-def _plan_track(obj, track, time_map: timing.TimeMap, retimed: set[int], work: _Work) -> list[_StripPlan]:
-    """A track's strips in a write order that never pushes one into a neighbour that has not moved
-    yet: strips moving later last-first, then strips moving earlier first-first."""
+def _plan_strips(obj, strips, time_map: timing.TimeMap, retimed: set[int], work: _Work) -> list[_StripPlan]:
+    """A track's (or a meta strip's) strips in a write order that never pushes one into a
+    neighbour that has not moved yet: strips moving later last-first, then strips moving earlier
+    first-first."""
     plans = []
-    for strip in track.strips:
+    for strip in strips:
         label = f'NLA strip "{strip.name}" of "{obj.name}"'
-        if strip.type not in {"CLIP", "TRANSITION"}:
-            raise ValueError(f"{label} is a {strip.type.lower()} strip, which Whole Scene cannot retime yet")
+        if strip.type not in {"CLIP", "TRANSITION", "META"}:
+            raise ValueError(f"{label} is a {strip.type.lower()} strip, which Whole Scene cannot retime")
         start, end = (float(frame) for frame in time_map(np.array([strip.frame_start, strip.frame_end])))
         for frame in (start, end):
             if abs(frame) > timing.MAX_FRAME:
@@ -314,8 +319,9 @@ def _plan_track(obj, track, time_map: timing.TimeMap, retimed: set[int], work: _
                 # Animated strip time is an action frame: it follows the action's moved keys.
                 after = _mapped_values(after, time_map)
             work.curves.append((fcurve, before, after))
+        children = _plan_strips(obj, strip.strips, time_map, retimed, work) if strip.type == "META" else []
         plans.append(_StripPlan(strip, start, end, scale, action_range,
-                                (strip.blend_in * stretch, strip.blend_out * stretch)))
+                                (strip.blend_in * stretch, strip.blend_out * stretch), children))
     later = sorted((plan for plan in plans if plan.start > plan.strip.frame_start), key=lambda plan: -plan.strip.frame_start)
     earlier = sorted((plan for plan in plans if plan.start <= plan.strip.frame_start), key=lambda plan: plan.strip.frame_start)
     return later + earlier
@@ -352,15 +358,22 @@ def _write_scene(scene: bpy.types.Scene, plan: _ScenePlan) -> None:
 
 def _write_strip(plan: _StripPlan) -> None:
     """The raw setters: ``frame_start`` moves the start alone, then ``scale`` puts the end where
-    the played action range at that scale and the repeats end (Blender recomputes it);
-    ``frame_end`` is set only for strips that have no scale."""
+    the played action range at that scale and the repeats end (Blender recomputes it).  Strips
+    without a scale get both ends, the far one first so the strip never turns inside out; a meta
+    strip's children go first, and its ends then follow them."""
     strip = plan.strip
+    for child in plan.children:
+        _write_strip(child)
     if plan.action_range is not None:
         strip.action_frame_start, strip.action_frame_end = plan.action_range
-    strip.frame_start = plan.start
     if plan.scale is not None:
+        strip.frame_start = plan.start
         strip.scale = plan.scale
+    elif plan.start > strip.frame_end:
+        strip.frame_end = plan.end
+        strip.frame_start = plan.start
     else:
+        strip.frame_start = plan.start
         strip.frame_end = plan.end
     strip.blend_in, strip.blend_out = plan.blend
 

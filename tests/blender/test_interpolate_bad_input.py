@@ -98,6 +98,19 @@ def test_locked_curves_are_skipped_byte_for_byte(keyrig, scene, run, reports) ->
     assert reports == [("INFO", "Linear: 6 keys on 1 F-curve; skipped 1 locked F-curve")]
 
 
+def test_muted_curves_are_skipped_byte_for_byte(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    muted = curves_of(keyrig, ball)[("location", 0)]
+    muted.mute = True
+    before = snapshot(keyrig, ball)[("location", 0)]
+    assert run(mode="CATMULL_ROM") == {"FINISHED"}
+    assert snapshot(keyrig, ball)[("location", 0)] == before
+    assert reports == [("INFO", "Spline: 6 keys on 1 F-curve; skipped 1 muted F-curve")]
+    # Muting is "leave this alone for now", not "gone": a retime still moves its keys in step.
+    assert bpy.ops.keyrig.retime_scale(factor=2.0, pivot=1.0, scope="OBJECTS") == {"FINISHED"}
+    assert muted.keyframe_points[-1].co.x == pytest.approx(39.0)
+
+
 def test_curves_with_modifiers_are_skipped(keyrig, scene, run, reports) -> None:
     ball = key_ball(keyrig)
     for fcurve in curves_of(keyrig, ball).values():

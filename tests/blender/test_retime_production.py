@@ -8,7 +8,7 @@ import math
 import bpy
 import numpy as np
 import pytest
-from test_interpolate import FRAMES, HEIGHTS, curves_of, key_ball, snapshot
+from test_interpolate import FRAMES, HEIGHTS, curves_of, graph_editor, key_ball, snapshot
 
 
 def _scene_state(scene: bpy.types.Scene) -> tuple:
@@ -219,6 +219,21 @@ def test_tweak_mode_pivots_are_scene_frames(keyrig, scene, run, strip_scale) -> 
     assert after == pytest.approx([101.0, 101.0 + 20 * strip_scale, 101.0 + 40 * strip_scale], abs=1e-4)
 
 
+def test_tweak_mode_selected_keys_in_the_graph_editor_pivot_in_scene_frames(keyrig, scene, run) -> None:
+    ball = _nla_ball(keyrig, 101.0, 2.0)
+    _tweak(ball)
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    for point, selected in zip(fcurve.keyframe_points, (False, True, True)):
+        point.select_control_point = selected
+    with bpy.context.temp_override(**graph_editor()):
+        result, message = run("retime_scale", factor=2.0, pivot=121.0, scope="SELECTED_KEYS")
+    assert result == {"FINISHED"}, message
+    animation = ball.animation_data
+    after = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    # The unselected key stays at 101; 121 is the pivot; 141 goes to 121 + 2·20.
+    assert after == pytest.approx([101.0, 121.0, 161.0], abs=1e-4)
+
+
 def test_tweak_mode_pins_are_scene_frames(keyrig, scene, run) -> None:
     ball = _nla_ball(keyrig, 101.0, 2.0)
     _tweak(ball)
@@ -270,7 +285,29 @@ def _nla_scene(keyrig) -> list:
     own = key_ball(keyrig, "Own")
     track = own.animation_data.nla_tracks.new()
     track.strips.new("Again", 40, own.animation_data.action)
-    return [plain, repeated, layered, timed, own]
+    return [plain, repeated, layered, timed, own, _two_strip_ball(keyrig, "Meta", "meta_add"),
+            _two_strip_ball(keyrig, "Fade", "transition_add")]
+
+
+def _two_strip_ball(keyrig, name: str, operator: str):
+    """A ball with two strips of one hop, at 3 and 31, turned into a meta strip or joined by a
+    transition by Blender's own NLA operator."""
+    ball = _nla_ball(keyrig, 3.0, name=name)
+    track = ball.animation_data.nla_tracks[0]
+    track.strips.new("Again", 31, track.strips[0].action)
+    for obj in bpy.context.scene.objects:
+        obj.select_set(obj == ball)
+        for each in obj.animation_data.nla_tracks if obj.animation_data else []:
+            for strip in each.strips:
+                strip.select = obj == ball
+    bpy.context.view_layer.objects.active = ball
+    area = bpy.context.window.screen.areas[0]
+    area.type = "NLA_EDITOR"
+    region = next(each for each in area.regions if each.type == "WINDOW")
+    with bpy.context.temp_override(area=area, region=region):
+        assert getattr(bpy.ops.nla, operator)() == {"FINISHED"}
+    assert {strip.type for strip in track.strips} >= {"META" if operator == "meta_add" else "TRANSITION"}
+    return ball
 
 
 WHOLE_SCENE = {
