@@ -160,7 +160,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             curve_map = time_map if clock is None else timing.LocalTimeMap(time_map, *clock)
             try:
                 mapped = timing.retime_keys(before, curve_map, moving)
-                snapped = timing.snap_keys(mapped, snap, collisions, moving)
+                snapped = _snap(mapped, snap, collisions, moving, clock)
                 if whole_curves and self.measure:
                     # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
                     deviation = timing.max_deviation(before, snapped.keys, curve_map)
@@ -221,6 +221,19 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
         return message + (f"; {skipped}" if skipped else "")
+
+
+def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> timing.SnapResult:
+    """Snap to whole scene frames: a strip's keys in tweak mode are snapped where they show."""
+    if clock is None or snap == "KEEP":
+        return timing.snap_keys(keys, snap, collisions, moving)
+    scale, offset = clock
+    if scale <= 0:
+        raise ValueError("snapping needs the tweaked NLA strip to play forwards (it is reversed)")
+    to_scene = timing.AffineMap(scale, 0.0, offset)
+    snapped = timing.snap_keys(timing.retime_keys(keys, to_scene), snap, collisions, moving)
+    back = timing.retime_keys(snapped.keys, to_scene.inverted())
+    return timing.SnapResult(back, snapped.moved, snapped.kept_subframe)
 
 
 def _scene_objects(scene: bpy.types.Scene, exclude: str) -> list[bpy.types.Object]:

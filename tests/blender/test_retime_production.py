@@ -234,6 +234,18 @@ def test_tweak_mode_selected_keys_in_the_graph_editor_pivot_in_scene_frames(keyr
     assert after == pytest.approx([101.0, 121.0, 161.0], abs=1e-4)
 
 
+def test_tweak_mode_snaps_to_whole_scene_frames(keyrig, scene, run) -> None:
+    ball = _nla_ball(keyrig, 100.5, 1.5)
+    _tweak(ball)
+    result, message = run("retime_scale", factor=1.3, pivot=100.0, subframes="SNAP", scope="OBJECTS")
+    assert result == {"FINISHED"}, message
+    animation = ball.animation_data
+    shown = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    # Math to illustrate: the keys showed at 100.5, 115.5 and 130.5; ×1.3 about 100 puts them at
+    # 100.65, 120.15 and 139.65, which snap to 101, 120 and 140 in the scene.
+    assert shown == pytest.approx([101.0, 120.0, 140.0], abs=1e-4)
+
+
 def test_tweak_mode_pins_are_scene_frames(keyrig, scene, run) -> None:
     ball = _nla_ball(keyrig, 101.0, 2.0)
     _tweak(ball)
