@@ -270,6 +270,8 @@ def _plan_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude:
     """Markers, frame and preview ranges and NLA strips through ``time_map``, every one checked
     against what Blender can hold (ValueError naming the first that does not fit)."""
     plan = _ScenePlan(rate=rate)
+    if rate is not None:
+        _in_range(rate[1], scene.render, "fps_base", f"The scene's frame rate base (for {rate[0]}/base fps)")
     for marker in scene.timeline_markers:
         new = float(time_map(float(marker.frame)))
         plan.markers.append((marker, _whole_frame(new, marker, "frame", f'Marker "{marker.name}"')))

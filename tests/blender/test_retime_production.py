@@ -168,6 +168,15 @@ def test_whole_scene_refuses_a_start_before_frame_zero(keyrig, scene, run) -> No
     assert _scene_state(scene) == state
 
 
+def test_whole_scene_refuses_a_frame_rate_blender_cannot_hold(keyrig, scene, run) -> None:
+    # No keys, which could not be squeezed that far either: the rate alone cannot be held.
+    scene.frame_start = scene.frame_end = 0
+    state = _scene_state(scene)
+    result, message = run("retime_fps", fps_from=24, fps_to=1e-7, scope="SCENE")
+    assert result == {"CANCELLED"} and "frame rate base" in message, message
+    assert _scene_state(scene) == state
+
+
 def test_whole_scene_refuses_nla_tweak_mode(keyrig, scene, run) -> None:
     ball = _nla_ball(keyrig, 101.0)
     _tweak(ball)
