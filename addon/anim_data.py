@@ -41,7 +41,7 @@ def action_fcurves(action: bpy.types.Action, slot: bpy.types.bpy_struct | None) 
 def assigned_action(animated: bpy.types.ID) -> tuple[bpy.types.Action | None, list[bpy.types.FCurve], str]:
     """``(action, fcurves, why_empty)`` for what ``animated`` plays: its action (the tweaked one in
     NLA tweak mode) and the assigned slot's F-curves; ``why_empty`` says why there are none."""
-    animation = animated.animation_data
+    animation = getattr(animated, "animation_data", None)
     if animation is None or animation.action is None:
         return None, [], f'"{animated.name}" has no action'
     action = animation.action
@@ -161,6 +161,31 @@ def tweak_clock(animated: bpy.types.ID) -> tuple[float, float] | None:
 _CLOCK_SPAN = 1024.0
 
 
+def scene_ids(scene: bpy.types.Scene, exclude: str = "") -> list[bpy.types.ID]:
+    """Every ID a scene plays animation from: the scene, its world, each object but those named in
+    ``exclude`` (comma-separated), with its data (a camera's lens, a light's power), shape keys and
+    materials, and the node trees of worlds and materials; each once, in that order."""
+    excluded = {name.strip() for name in exclude.split(",") if name.strip()}
+    found: dict[int, bpy.types.ID] = {}
+
+    def add(animated: bpy.types.ID | None) -> None:
+        if animated is not None and animated.as_pointer() not in found:
+            found[animated.as_pointer()] = animated
+            add(getattr(animated, "node_tree", None))
+
+    add(scene)
+    add(scene.world)
+    for obj in scene.objects:
+        if obj.name in excluded:
+            continue
+        add(obj)
+        add(obj.data)
+        add(getattr(obj.data, "shape_keys", None))
+        for slot in obj.material_slots:
+            add(slot.material)
+    return list(found.values())
+
+
 def gather(
     context: bpy.types.Context, scope: str, exclude: str = "", retiming: bool = False
 ) -> tuple[CurveSet | None, bool, str]:
@@ -171,7 +196,7 @@ def gather(
     scene but those named in ``exclude``, comma-separated), or AUTO (SELECTED_KEYS in an animation
     editor, OBJECTS elsewhere, e.g. in background scripts).  ``whole_curves`` says every key
     counts; ``curves`` is None when there is nothing to work on, and ``problem`` says why.
-    ``retiming`` keeps discrete and muted channels (see editable_curves).  Curves of a strip in
+    SCENE takes every ID the scene animates (scene_ids), not only its objects.  ``retiming`` keeps discrete and muted channels (see editable_curves).  Curves of a strip in
     NLA tweak mode get their clock (CurveSet.clocks).
     """
     editor_curves = getattr(context, "editable_fcurves", None)
@@ -195,8 +220,7 @@ def gather(
         if not objects:
             return None, True, "no objects selected"
     else:
-        excluded = {name.strip() for name in exclude.split(",") if name.strip()}
-        objects = [obj for obj in context.scene.objects if obj.name not in excluded]
+        objects = scene_ids(context.scene, exclude)
     candidates: list[bpy.types.FCurve] = []
     reasons = []
     clocks: dict[int, tuple[float, float]] = {}

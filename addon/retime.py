@@ -236,15 +236,10 @@ def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> 
     return timing.SnapResult(back, snapped.moved, snapped.kept_subframe)
 
 
-def _scene_objects(scene: bpy.types.Scene, exclude: str) -> list[bpy.types.Object]:
-    excluded = {name.strip() for name in exclude.split(",") if name.strip()}
-    return [obj for obj in scene.objects if obj.name not in excluded]
-
-
 def _tweaking(scene: bpy.types.Scene, exclude: str) -> str:
-    """Names the objects of the Whole Scene in NLA tweak mode ("" if none is)."""
-    names = [f'"{obj.name}"' for obj in _scene_objects(scene, exclude)
-             if obj.animation_data is not None and obj.animation_data.use_tweak_mode]
+    """Names what the Whole Scene animates in NLA tweak mode ("" if nothing is)."""
+    names = [f'"{animated.name}"' for animated in anim_data.scene_ids(scene, exclude)
+             if getattr(animated, "animation_data", None) is not None and animated.animation_data.use_tweak_mode]
     return f"{', '.join(names)} {'is' if len(names) == 1 else 'are'} in NLA tweak mode" if names else ""
 
 
@@ -283,25 +278,25 @@ def _plan_scene(scene: bpy.types.Scene, time_map: timing.TimeMap, rate, exclude:
         plan.preview_range = (_whole_frame(start, scene, "frame_preview_start", "The preview range's start"),
                               _whole_frame(end, scene, "frame_preview_end", "The preview range's end"))
     retimed = {fcurve.as_pointer() for fcurve, _, _ in work.curves}
-    for obj in _scene_objects(scene, exclude):
-        animation = obj.animation_data
+    for animated in anim_data.scene_ids(scene, exclude):
+        animation = getattr(animated, "animation_data", None)
         if animation is None or not len(animation.nla_tracks):
             continue
-        if obj.library is not None or not obj.is_editable:
-            raise ValueError(f'"{obj.name}" is linked, so its NLA strips cannot be retimed; '
-                             "exclude it (Exclude) or make it local")
+        if animated.library is not None or not animated.is_editable:
+            raise ValueError(f'"{animated.name}" is linked, so its NLA strips cannot be retimed; '
+                             "exclude its object (Exclude) or make it local")
         for track in animation.nla_tracks:
-            plan.tracks.append(_plan_strips(obj, track.strips, time_map, retimed, work))
+            plan.tracks.append(_plan_strips(animated, track.strips, time_map, retimed, work))
     return plan
 
 
-def _plan_strips(obj, strips, time_map: timing.TimeMap, retimed: set[int], work: _Work) -> list[_StripPlan]:
+def _plan_strips(animated: bpy.types.ID, strips, time_map: timing.TimeMap, retimed: set[int], work: _Work) -> list[_StripPlan]:
     """A track's (or a meta strip's) strips in a write order that never pushes one into a
     neighbour that has not moved yet: strips moving later last-first, then strips moving earlier
     first-first."""
     plans = []
     for strip in strips:
-        label = f'NLA strip "{strip.name}" of "{obj.name}"'
+        label = f'NLA strip "{strip.name}" of "{animated.name}"'
         if strip.type not in {"CLIP", "TRANSITION", "META"}:
             raise ValueError(f"{label} is a {strip.type.lower()} strip, which Whole Scene cannot retime")
         start, end = (float(frame) for frame in time_map(np.array([strip.frame_start, strip.frame_end])))
@@ -334,7 +329,7 @@ def _plan_strips(obj, strips, time_map: timing.TimeMap, retimed: set[int], work:
                 # Animated strip time is an action frame: it follows the action's moved keys.
                 after = _mapped_values(after, time_map)
             work.curves.append((fcurve, before, after))
-        children = _plan_strips(obj, strip.strips, time_map, retimed, work) if strip.type == "META" else []
+        children = _plan_strips(animated, strip.strips, time_map, retimed, work) if strip.type == "META" else []
         plans.append(_StripPlan(strip, start, end, scale, action_range,
                                 (strip.blend_in * stretch, strip.blend_out * stretch), children))
     later = sorted((plan for plan in plans if plan.start > plan.strip.frame_start), key=lambda plan: -plan.strip.frame_start)

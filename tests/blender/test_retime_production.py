@@ -186,6 +186,49 @@ def test_whole_scene_refuses_nla_tweak_mode(keyrig, scene, run) -> None:
     assert _scene_state(scene) == state
 
 
+def test_whole_scene_retimes_every_animated_id_of_the_scene(keyrig, scene, run) -> None:
+    """A camera's lens, a light's power, shape keys (through an NLA strip too), a material's node
+    value, the world's colour and the scene's own gravity all stay in step with the objects."""
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Lens"))
+    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Power", "POINT"))
+    mesh = bpy.data.meshes.new("Face")
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+    face = bpy.data.objects.new("Face", mesh)
+    for obj in (camera, lamp, face):
+        scene.collection.objects.link(obj)
+    face.shape_key_add(name="Basis")
+    smile = face.shape_key_add(name="Smile")
+    material = bpy.data.materials.new("Skin")
+    if material.node_tree is None:  # Blender 5.0 gives every new material nodes and deprecates use_nodes
+        material.use_nodes = True
+    mesh.materials.append(material)
+    scene.world = bpy.data.worlds.new("Sky")
+    if scene.world.node_tree is None:
+        scene.world.use_nodes = True
+    keyed = [(camera.data, "lens"), (lamp.data, "energy"), (smile, "value"), (scene, "gravity"),
+             (material.node_tree.nodes["Principled BSDF"].inputs["Roughness"], "default_value"),
+             (scene.world.node_tree.nodes["Background"].inputs["Strength"], "default_value")]
+    for owner, name in keyed:
+        owner.keyframe_insert(name, frame=5)
+        owner.keyframe_insert(name, frame=9)
+    shape_keys = mesh.shape_keys
+    action = shape_keys.animation_data.action
+    strip = shape_keys.animation_data.nla_tracks.new().strips.new("Blink", 20, action)
+    animated = keyrig.anim_data.scene_ids(scene)
+    for owner in (scene, scene.world.node_tree, camera.data, lamp.data, shape_keys, material.node_tree):
+        assert any(each == owner for each in animated), owner
+    result, message = run("retime_scale", factor=2.0, pivot=1.0, scope="SCENE")
+    assert result == {"FINISHED"}, message
+    for owner in (scene, scene.world.node_tree, camera.data, lamp.data, shape_keys, material.node_tree):
+        fcurves = keyrig.anim_data.assigned_action(owner)[1]
+        assert fcurves and all([point.co.x for point in fcurve.keyframe_points] == pytest.approx([9.0, 17.0])
+                               for fcurve in fcurves), owner
+    # The shape keys' own action is retimed, so the strip playing it keeps its scale and plays
+    # the moved keys: its start 20 goes to 39.
+    assert (strip.frame_start, strip.scale) == pytest.approx((39.0, 1.0))
+    assert (strip.action_frame_start, strip.action_frame_end) == pytest.approx((9.0, 17.0))
+
+
 # --- NLA -------------------------------------------------------------------------------------
 
 
