@@ -24,6 +24,10 @@ proportion to the nodes already in it (BLENDER-FACTS: a flat tree for 10³ point
 
 Each group is found again by the ``keyrig_ffd`` property it carries (not by its name, which users
 may change) and reused, so objects with the same degrees and basis share one modifier group.
+
+The modifier's group passes the geometry through unchanged whenever the cage cannot drive it (no
+cage, not a mesh, another number of points, no rest positions): without that check a curve's or a
+broken cage's points would be read as displacements from 0, with KeyRig installed or not.
 Weights are vectors so that each is converted from a float once, not at every multiply-add.
 """
 
@@ -38,7 +42,7 @@ from .core import ffd
 
 #: Bumped whenever a group's recipe changes, so files made by older recipes keep their groups
 #: and new objects get new ones.
-RECIPE = 1
+RECIPE = 2
 #: The custom property each KeyRig group carries: its kind and parameters, and the recipe.
 TAG = "keyrig_ffd"
 #: The cage's attribute holding each control point's rest position.
@@ -355,6 +359,25 @@ def _iter_weights(node: bpy.types.Node, count: int) -> Iterator[Socket]:
     return (node.outputs[f"W{index}"] for index in range(count))
 
 
+def _usable(tree: _Tree, cage: Socket, points: int) -> Socket:
+    """True when the cage geometry can drive the FFD: its mesh has exactly `points` points and
+    the rest positions (ffd_rig.Rig.cage_problem says the same in words). A missing cage object
+    or a curve has no mesh points at all."""
+    size = tree.node("GeometryNodeAttributeDomainSize", component="MESH")
+    tree.feed(size.inputs["Geometry"], cage)
+    counted = tree.math("COMPARE", size.outputs["Point Count"], float(points), 0.5)
+    rest = tree.node("GeometryNodeInputNamedAttribute", data_type="FLOAT_VECTOR")
+    rest.inputs["Name"].default_value = REST_ATTRIBUTE
+    has_rest = tree.node("GeometryNodeSampleIndex", data_type="BOOLEAN", domain="POINT")
+    tree.feed(has_rest.inputs["Geometry"], cage)
+    tree.feed(has_rest.inputs["Value"], rest.outputs["Exists"])
+    tree.feed(has_rest.inputs["Index"], 0)
+    both = tree.node("FunctionNodeBooleanMath", operation="AND")
+    tree.feed(both.inputs[0], counted)
+    tree.feed(both.inputs[1], has_rest.outputs[0])
+    return both.outputs[0]
+
+
 def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree:
     """The modifier's node group for a basis in ffd.BASES and degrees (l, m, n), built on first
     use and reused after (found by its ``keyrig_ffd`` tag)."""
@@ -389,6 +412,7 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
 
         cage = tree.node("GeometryNodeObjectInfo", transform_space="RELATIVE")
         tree.feed(cage.inputs["Object"], inputs[CAGE])
+        usable = _usable(tree, cage.outputs["Geometry"], (l + 1) * (m + 1) * (n + 1))
         s_axis, t_axis, u_axis = (inputs[name] for name in AXES)
         duals = [tree.vector_math("CROSS_PRODUCT", a, b)
                  for a, b in ((t_axis, u_axis), (u_axis, s_axis), (s_axis, t_axis))]
@@ -442,8 +466,12 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
         move = tree.node("GeometryNodeSetPosition")
         tree.feed(move.inputs["Geometry"], inputs["Geometry"])
         tree.feed(move.inputs["Offset"], offset)
+        keep = tree.node("GeometryNodeSwitch", input_type="GEOMETRY")
+        tree.feed(keep.inputs["Switch"], usable)
+        tree.feed(keep.inputs["False"], inputs["Geometry"])
+        tree.feed(keep.inputs["True"], move.outputs["Geometry"])
         tree.next_column()
-        tree.feed(tree.output_node().inputs["Geometry"], move.outputs["Geometry"])
+        tree.feed(tree.output_node().inputs["Geometry"], keep.outputs[0])
         return tree.tree
 
     return _cached({"kind": "modifier", "basis": basis_name, "degrees": [l, m, n]}, build)

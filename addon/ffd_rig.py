@@ -103,7 +103,7 @@ class Rig:
     def cage_problem(self) -> str | None:
         """Why the cage cannot drive the modifier, in the user's words, or None when it can."""
         if self.cage is None:
-            return "its cage is missing (deleted, or not set): the modifier does nothing"
+            return "its cage is missing (deleted, or not set)"
         if self.cage.type != "MESH":
             return f"its cage '{self.cage.name}' is not a mesh"
         expected = int(np.prod(self.lattice.shape))
@@ -112,7 +112,8 @@ class Rig:
             return (f"its cage '{self.cage.name}' has {len(mesh.vertices)} vertices, not the "
                     f"{expected} control points of a {self.label} lattice")
         if ffd_nodes.REST_ATTRIBUTE not in mesh.attributes:
-            return f"its cage '{self.cage.name}' has lost its rest positions ({ffd_nodes.REST_ATTRIBUTE})"
+            return (f"its cage '{self.cage.name}' has no {ffd_nodes.REST_ATTRIBUTE} attribute (the "
+                    "control points' rest positions)")
         return None
 
 

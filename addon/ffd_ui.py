@@ -67,7 +67,7 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
     problem = rig.cage_problem()
     if problem is not None:
-        _warning(box, f"The FFD {problem}.")
+        _warning(box, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
     column = box.column()
     column.use_property_split = True
     node_inputs.draw(column, modifier, ids[ffd_nodes.CAGE], text="Cage")

@@ -1,6 +1,6 @@
 """Run in a fresh interpreter by test_native_output.py: every interpolator's keys and a mesh under
 a moved FFD cage, saved, must evaluate identically once KeyRig is uninstalled and the file is
-opened again.
+opened again; a mesh whose moved cage lost its rest positions stays exactly as it is.
 
 Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
 """
@@ -13,7 +13,7 @@ import bpy
 import numpy as np
 
 from installed import user_repository
-from test_ffd_modifier import cloud, evaluated, mesh_object, move_cage
+from test_ffd_modifier import cloud, evaluated, mesh_object, move_cage, original
 from test_interpolate import CASES, FRAMES, key_ball
 
 MODULE = "bl_ext.user_default.keyrig"
@@ -53,6 +53,11 @@ def main(zip_path: str, blend_path: str) -> None:
         assert bpy.ops.keyrig.ffd_add(divisions=(2, 3, 4), basis=name.split()[1]) == {"FINISHED"}
         move_cage(bpy.context.active_object, seed=len(name))
     meshes = {name: evaluated(bpy.data.objects[name]) for name in names}
+    mesh_object("Unusable Cage", cloud())
+    assert bpy.ops.keyrig.ffd_add(divisions=(2, 2, 2)) == {"FINISHED"}
+    cage = bpy.context.active_object
+    move_cage(cage, seed=1)
+    cage.data.attributes.remove(cage.data.attributes["keyrig_rest"])
     bpy.ops.wm.save_as_mainfile(filepath=blend_path)
     bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
     assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
@@ -64,6 +69,8 @@ def main(zip_path: str, blend_path: str) -> None:
     for name, positions in meshes.items():
         again = evaluated(bpy.data.objects[name])
         assert (again == positions).all() and abs(again - cloud()).max() > 1e-3, name
+    unusable = bpy.data.objects["Unusable Cage"]
+    assert (evaluated(unusable) == original(unusable)).all()
     print(f"native output: {len(written)} F-curves and {len(meshes)} FFD meshes evaluate identically without KeyRig")
 
 

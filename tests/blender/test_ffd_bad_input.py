@@ -191,3 +191,57 @@ def test_no_ffd_to_work_on_is_reported(keyrig, scene, run) -> None:
         assert result == {"CANCELLED"} and "No KeyRig FFD to work on ('Blob')" in message, operator
     result, message = run("ffd_reset", target="Nobody")
     assert result == {"CANCELLED"} and "no object called 'Nobody'" in message
+
+
+def _convert_to_curve(cage: bpy.types.Object) -> None:
+    with bpy.context.temp_override(active_object=cage, object=cage, selected_objects=[cage],
+                                   selected_editable_objects=[cage]):
+        assert bpy.ops.object.convert(target="CURVE") == {"FINISHED"}
+
+
+def _delete_a_point(cage: bpy.types.Object) -> None:
+    import bmesh
+
+    mesh = bmesh.new()
+    mesh.from_mesh(cage.data)
+    mesh.verts.ensure_lookup_table()
+    bmesh.ops.delete(mesh, geom=[mesh.verts[-1]], context="VERTS")
+    mesh.to_mesh(cage.data)
+    mesh.free()
+    cage.data.update()
+
+
+def _remove_rest(cage: bpy.types.Object) -> None:
+    cage.data.attributes.remove(cage.data.attributes["keyrig_rest"])
+    cage.data.update()
+
+
+UNUSABLE_CAGES = {
+    # fault: (how the cage is broken, what the panel says)
+    "curve": (_convert_to_curve, "its cage 'Blob FFD Cage' is not a mesh"),
+    "lost point": (_delete_a_point, "its cage 'Blob FFD Cage' has 26 vertices, not the 27 control points"),
+    "no rest": (_remove_rest, "its cage 'Blob FFD Cage' has no keyrig_rest attribute"),
+}
+
+
+@pytest.mark.parametrize("fault", UNUSABLE_CAGES)
+def test_an_unusable_cage_leaves_the_mesh_unchanged_and_the_panel_says_why(keyrig, scene, run, fault) -> None:
+    from test_ffd_ui import draw_panel
+
+    breaking, reason = UNUSABLE_CAGES[fault]
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    cage = cage_of(keyrig, obj)
+    move_cage(cage, seed=13)
+    assert np.abs(evaluated(obj) - original(obj)).max() > 1e-3  # a working cage does move it
+    breaking(cage)
+    bpy.context.view_layer.update()
+    # The node tree itself passes the mesh through, bit for bit: no Python runs at evaluation.
+    np.testing.assert_array_equal(evaluated(obj), original(obj))
+    bpy.context.view_layer.objects.active = obj
+    labels = " ".join(draw_panel(keyrig).calls["label"])
+    assert "The FFD leaves 'Blob' unchanged:" in labels and reason in labels, labels
+    for operator in ("ffd_apply", "ffd_reset", "ffd_set_resolution", "ffd_bake_shape_key"):
+        result, message = run(operator, target="Blob")
+        assert result == {"CANCELLED"} and reason in message, (operator, message)
+
