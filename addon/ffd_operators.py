@@ -182,7 +182,7 @@ def rigs(context: bpy.types.Context, target: str, modifier: str = "") -> list[ff
                 try:
                     found.append(ffd_rig.Rig.of(owner, item))
                 except ValueError as error:
-                    raise Refusal(f"The KeyRig FFD of '{owner.name}' has a broken frame ({error})") from None
+                    raise Refusal(f"The KeyRig FFD of '{owner.name}' cannot be used: {error}") from None
     if not found:
         names = ", ".join(f"'{obj.name}'" for obj in objects) or "nothing is selected"
         raise Refusal(f"No KeyRig FFD to work on ({names}): select an object with a KeyRig FFD "
@@ -259,6 +259,8 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
                 raise Refusal(f"'{obj.name}' has no vertex group '{self.vertex_group}'")
             lattice = fit(obj, degrees, self.basis, self.padding, self.orientation)
             plans.append((obj, lattice))
+        # Before any group is reused: FFDs on a broken group move to a sound one (notes say which).
+        notes = ffd_rig.repair_trees()
         cages = []
         for obj, lattice in plans:
             cages.append(ffd_rig.add_cage(context, obj, lattice))
@@ -271,7 +273,8 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
         context.view_layer.objects.active = cage = cages[-1]
         label = ffd_rig.lattice_label(plans[0][1])
         skipped = len(targets) - len(meshes)
-        notes = [f"skipped {_plural(skipped, 'object')} that are not meshes"] if skipped else []
+        if skipped:
+            notes.append(f"skipped {_plural(skipped, 'object')} that are not meshes")
         points = int(np.prod([degree + 1 for degree in degrees]))
         if points > COSTLY_POINTS:
             notes.append(f"{points} control points evaluate slower than Blender's own Lattice")
@@ -390,6 +393,9 @@ class _BakeOperator(_FFDOperator):
                 raise Refusal(f"The FFD of '{rig.obj.name}' has no cage, so there is no deformation "
                               "to bake: use Remove instead")
             _check_cage(rig)
+            broken = rig.tree_problem()
+            if broken is not None:
+                raise Refusal(f"The FFD of '{rig.obj.name}' cannot be baked: {broken}")
             if not allow_shape_keys and rig.obj.data.shape_keys is not None:
                 raise Refusal(f"'{rig.obj.name}' has shape keys, which applying would flatten: use "
                               "Bake to Shape Key instead")

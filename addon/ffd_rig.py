@@ -25,16 +25,26 @@ from .core import ffd
 MODIFIER_NAME = "KeyRig FFD"
 
 
+#: The group inputs every KeyRig FFD has, and the tag entries it is read with.
+_INPUTS = (ffd_nodes.CAGE, ffd_nodes.ORIGIN, *ffd_nodes.AXES)
+_TAG_ENTRIES = ("basis", "degrees")
+
+
 def tag_of(tree: bpy.types.NodeTree | None) -> dict | None:
-    tag = tree.get(ffd_nodes.TAG) if tree is not None else None
-    tag = tag.to_dict() if tag is not None else None
+    """The tag of a KeyRig modifier group, or None for any other group."""
+    tag = ffd_nodes.tag_of(tree)
     return tag if tag is not None and tag.get("kind") == "modifier" else None
 
 
 def is_ffd(modifier: bpy.types.Modifier) -> bool:
     """Whether a modifier is a KeyRig FFD: a Geometry Nodes modifier running a KeyRig group
-    (known by the group's tag, whatever the modifier or group is called)."""
-    return modifier.type == "NODES" and tag_of(modifier.node_group) is not None
+    (known by the group's tag, whatever the modifier or group is called) with the FFD's inputs.
+    A user's own group carrying a copy of the tag is not one."""
+    if modifier.type != "NODES":
+        return False
+    tag = tag_of(modifier.node_group)
+    return (tag is not None and all(entry in tag for entry in _TAG_ENTRIES)
+            and set(_INPUTS) <= set(node_inputs.identifiers(modifier.node_group)))
 
 
 def ffd_modifiers(obj: bpy.types.Object) -> list[bpy.types.Modifier]:
@@ -99,6 +109,14 @@ class Rig:
     @property
     def label(self) -> str:
         return lattice_label(self.lattice)
+
+    def tree_problem(self) -> str | None:
+        """Why the modifier's group cannot be trusted (ffd_nodes.problem), or None."""
+        problem = ffd_nodes.problem(self.modifier.node_group)
+        if problem is None:
+            return None
+        return (f"its node group '{self.modifier.node_group.name}' is broken ({problem}); the next "
+                "Add FFD rebuilds it")
 
     def cage_problem(self) -> str | None:
         """Why the cage cannot drive the modifier, in the user's words, or None when it can."""
@@ -263,6 +281,32 @@ def switch_tree(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:
     node_inputs.restore(modifier, values)
     set_frame(modifier, lattice)
     release_tree(old)
+
+
+def repair_trees() -> list[str]:
+    """Put every KeyRig FFD whose group is broken (ffd_nodes.problem: a nested group deleted or
+    swapped, a node deleted inside) on a sound group of the same basis and degrees, built anew
+    when none is left, keeping every input. Returns a note per broken group: what was wrong and
+    whose FFD now uses the sound one."""
+    checked: dict[int, str | None] = {}
+    repaired: dict[str, tuple[str, str, list[str]]] = {}
+    for obj in bpy.data.objects:
+        if obj.library is not None:
+            continue
+        for modifier in ffd_modifiers(obj):
+            tree = modifier.node_group
+            reason = ffd_nodes.problem(tree, checked)
+            if reason is None:
+                continue
+            try:
+                rig = Rig.of(obj, modifier)
+            except ValueError:  # a broken frame: its lattice cannot be known
+                continue
+            name = tree.name
+            switch_tree(modifier, rig.lattice)
+            repaired.setdefault(name, (reason, modifier.node_group.name, []))[2].append(f"'{obj.name}'")
+    return [f"rebuilt the broken node group '{name}' ({reason}) as '{new}' for the FFD of {', '.join(owners)}"
+            for name, (reason, new, owners) in repaired.items()]
 
 
 def release_tree(tree: bpy.types.NodeTree | None) -> None:

@@ -1,7 +1,7 @@
 """The FFD panel of the KeyRig tab (3D Viewport) and its settings.
 
 The panel shows the active object's KeyRig FFD (or, when a cage is active, the FFD it drives):
-its modifier's live inputs, a warning when the cage is missing or broken, and the reset,
+its modifier's live inputs, a warning when the cage or the node group cannot drive it, and the reset,
 resolution, apply, bake and remove buttons; below, the options and button for a new FFD.
 """
 
@@ -65,6 +65,9 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     ids = node_inputs.identifiers(modifier.node_group)
     box = layout.box()
     box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
+    broken = rig.tree_problem()
+    if broken is not None:
+        _warning(box, f"The FFD may not deform '{rig.obj.name}': {broken}.")
     problem = rig.cage_problem()
     if problem is not None:
         _warning(box, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")

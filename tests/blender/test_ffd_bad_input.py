@@ -245,3 +245,114 @@ def test_an_unusable_cage_leaves_the_mesh_unchanged_and_the_panel_says_why(keyri
         result, message = run(operator, target="Blob")
         assert result == {"CANCELLED"} and reason in message, (operator, message)
 
+
+def _keyrig_group(kind: str) -> bpy.types.NodeTree:
+    (group,) = [tree for tree in bpy.data.node_groups if tree.get("keyrig_ffd", {}).get("kind") == kind]
+    return group
+
+
+def _remove_the_layer_group() -> None:
+    bpy.data.node_groups.remove(_keyrig_group("layer"))
+
+
+def _delete_a_node_in_the_row_group() -> None:
+    row = _keyrig_group("row")
+    row.nodes.remove(next(node for node in row.nodes if node.bl_idname == "GeometryNodeSampleIndex"))
+
+
+def _swap_the_sum_group_for_a_users_own() -> None:
+    own = bpy.data.node_groups.new("My Sum", "GeometryNodeTree")
+    for node in _keyrig_group("modifier").nodes:
+        if node.type == "GROUP" and node.node_tree == _keyrig_group("sum"):
+            node.node_tree = own
+
+
+BROKEN_GROUPS = {
+    "nested group removed": _remove_the_layer_group,
+    "node deleted inside": _delete_a_node_in_the_row_group,
+    "nested group swapped": _swap_the_sum_group_for_a_users_own,
+}
+
+
+def _deforms_like_the_core(keyrig, obj: bpy.types.Object, seed: int) -> None:
+    from test_ffd_modifier import box_size, reference
+
+    moved = move_cage(cage_of(keyrig, obj), seed=seed)
+    error = np.abs(evaluated(obj) - reference(keyrig, obj, (2, 2, 2), "BERNSTEIN", moved)).max()
+    assert error <= 1e-5 * box_size(keyrig, obj, (2, 2, 2), "BERNSTEIN"), (obj.name, error)
+
+
+@pytest.mark.parametrize("fault", BROKEN_GROUPS)
+def test_a_broken_node_group_is_rebuilt_not_reused(keyrig, scene, run, fault) -> None:
+    from test_ffd_ui import draw_panel
+
+    first = mesh_object("First", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    broken = modifier_of(first).node_group.name
+    BROKEN_GROUPS[fault]()
+    labels = " ".join(draw_panel(keyrig).calls["label"])
+    assert f"its node group '{broken}' is broken" in labels, labels
+    # Baking now would bake no deformation and delete the rig: refused.
+    result, message = run("ffd_apply", target="First")
+    assert result == {"CANCELLED"} and "is broken" in message and modifier_of(first), message
+    second = mesh_object("Second", cloud(seed=1))
+    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    assert result == {"FINISHED"}, message
+    # Both the new FFD and the one that ran the broken group now deform, on one sound group.
+    for seed, obj in enumerate((second, first)):
+        _deforms_like_the_core(keyrig, obj, seed)
+    assert modifier_of(first).node_group == modifier_of(second).node_group
+    assert f"rebuilt the broken node group '{broken}'" in message and "for the FFD of 'First'" in message, message
+
+
+def test_a_renamed_nested_group_is_still_reused(keyrig, scene, run) -> None:
+    first = mesh_object("First", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    _keyrig_group("layer").name = "Renamed by a user"
+    groups = set(bpy.data.node_groups)
+    second = mesh_object("Second", cloud(seed=1))
+    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    assert result == {"FINISHED"} and "rebuilt" not in message
+    assert set(bpy.data.node_groups) == groups
+    for seed, obj in enumerate((first, second)):
+        _deforms_like_the_core(keyrig, obj, seed)
+
+
+def test_keyrigs_tag_on_a_users_own_group_is_not_trusted(keyrig, scene, run) -> None:
+    from test_ffd_ui import draw_panel
+
+    first = mesh_object("First", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    tag = modifier_of(first).node_group["keyrig_ffd"].to_dict()
+    assert run("ffd_remove", target="First")[0] == {"FINISHED"}
+    own = bpy.data.node_groups.new("My Deformer", "GeometryNodeTree")
+    own.use_fake_user = True
+    own["keyrig_ffd"] = tag
+    users = mesh_object("User's", cloud(seed=2))
+    users.modifiers.new("Own Nodes", "NODES").node_group = own
+    # The user's modifier is not a KeyRig FFD: the panel offers a new FFD, with no traceback.
+    assert [idname for idname, *_ in draw_panel(keyrig).calls["operator"]] == ["keyrig.ffd_add"]
+    result, message = run("ffd_add", divisions=(2, 2, 2), target="First")
+    assert result == {"FINISHED"}, message
+    assert modifier_of(first).node_group != own and not own.nodes and own.use_fake_user
+    assert users.modifiers["Own Nodes"].node_group == own
+    _deforms_like_the_core(keyrig, first, seed=4)
+
+
+def test_a_group_of_an_older_recipe_is_trusted_as_it_is(keyrig, scene, run) -> None:
+    from test_ffd_ui import draw_panel
+
+    first = mesh_object("First", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    old = modifier_of(first).node_group
+    for tree in bpy.data.node_groups:  # as a file from KeyRig's first recipe has them
+        tree["keyrig_ffd"]["recipe"] = 1
+        del tree["keyrig_ffd_fingerprint"]
+    labels = " ".join(draw_panel(keyrig).calls["label"])
+    assert "broken" not in labels, labels
+    mesh_object("Second", cloud(seed=1))
+    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    assert result == {"FINISHED"} and "rebuilt" not in message, message
+    assert modifier_of(first).node_group == old and modifier_of(bpy.data.objects["Second"]).node_group != old
+    _deforms_like_the_core(keyrig, first, seed=5)
+    assert run("ffd_bake_shape_key", target="First")[0] == {"FINISHED"}
