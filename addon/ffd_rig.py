@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from . import ffd_nodes, node_inputs
+from . import ffd_groups, ffd_nodes, node_inputs
 from .core import ffd
 
 MODIFIER_NAME = "KeyRig FFD"
@@ -32,7 +32,7 @@ _TAG_ENTRIES = ("basis", "degrees")
 
 def tag_of(tree: bpy.types.NodeTree | None) -> dict | None:
     """The tag of a KeyRig modifier group, or None for any other group."""
-    tag = ffd_nodes.tag_of(tree)
+    tag = ffd_groups.tag_of(tree)
     return tag if tag is not None and tag.get("kind") == "modifier" else None
 
 
@@ -111,8 +111,8 @@ class Rig:
         return lattice_label(self.lattice)
 
     def tree_problem(self) -> str | None:
-        """Why the modifier's group cannot be trusted (ffd_nodes.problem), or None."""
-        problem = ffd_nodes.problem(self.modifier.node_group)
+        """Why the modifier's group cannot be trusted (ffd_groups.problem), or None."""
+        problem = ffd_groups.problem(self.modifier.node_group)
         if problem is None:
             return None
         return (f"its node group '{self.modifier.node_group.name}' is broken ({problem}); the next "
@@ -284,7 +284,7 @@ def switch_tree(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:
 
 
 def repair_trees() -> list[str]:
-    """Put every KeyRig FFD whose group is broken (ffd_nodes.problem: a nested group deleted or
+    """Put every KeyRig FFD whose group is broken (ffd_groups.problem: a nested group deleted or
     swapped, a node deleted inside) on a sound group of the same basis and degrees, built anew
     when none is left, keeping every input. Returns a note per broken group: what was wrong and
     whose FFD now uses the sound one."""
@@ -295,7 +295,7 @@ def repair_trees() -> list[str]:
             continue
         for modifier in ffd_modifiers(obj):
             tree = modifier.node_group
-            reason = ffd_nodes.problem(tree, checked)
+            reason = ffd_groups.problem(tree, checked)
             if reason is None:
                 continue
             try:
@@ -312,7 +312,7 @@ def repair_trees() -> list[str]:
 def release_tree(tree: bpy.types.NodeTree | None) -> None:
     """Remove a KeyRig group nobody uses any more, and then the KeyRig groups inside it that are
     left unused: no orphaned trees pile up in the file."""
-    if tree is None or tree.users or ffd_nodes.TAG not in tree or tree.library is not None:
+    if tree is None or tree.users or ffd_groups.TAG not in tree or tree.library is not None:
         return
     children = {node.node_tree for node in tree.nodes if node.type == "GROUP" and node.node_tree}
     bpy.data.node_groups.remove(tree)
