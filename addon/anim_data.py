@@ -116,8 +116,9 @@ def editable_curves(
 ) -> CurveSet:
     """Filter ``candidates`` to the F-curves a key tool may change, counting the rest by reason:
     drivers, linked or library-overridden actions, locked curves or groups, and, unless
-    ``retiming``, muted curves and discrete channels.  A retime changes when keys happen, never
-    their values, so discrete (bool/int/enum) and muted channels move with everything else."""
+    ``retiming``, muted and hidden curves and discrete channels.  A retime changes when keys
+    happen, never their values, so discrete (bool/int/enum), muted and hidden channels move with
+    everything else."""
     result = CurveSet()
     actions = {fcurve.id_data for fcurve in candidates if isinstance(fcurve.id_data, bpy.types.Action)}
     users = actions_users if actions_users is not None else action_users(actions)
@@ -138,6 +139,8 @@ def editable_curves(
             result.fcurves.append(fcurve)
         elif fcurve.mute:
             result.skip("muted")
+        elif fcurve.hide:
+            result.skip("hidden")
         elif is_discrete(fcurve, users.get(action, [])):
             result.skip("discrete (bool/int/enum)")
         else:

@@ -171,6 +171,10 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
             row.enabled = properties.tangent_type == "CUSTOM" and properties.broken
 
 
+#: Modes whose curve approximates the keys, moving their values.
+_MOVES_KEY_VALUES = {"BSPLINE"}
+
+
 def _set_stepped_modifier(fcurve: bpy.types.FCurve, every: int, first_frame: float) -> None:
     """Play ``fcurve`` on ``every``s (twos, threes...) with one Stepped F-Modifier aligned to its
     first key; ``every`` = 1 removes the stepping."""
@@ -233,6 +237,10 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
                 curves.skip("with modifiers (their keys are not what plays back)")
+                continue
+            if self.mode in _MOVES_KEY_VALUES and fcurve.data_path.endswith("rotation_quaternion"):
+                # Component by component, an approximating curve takes the keys off unit length.
+                curves.skip("with quaternion keys (B-spline would take them off unit length)")
                 continue
             keys = anim_data.read_keys(fcurve)
             if whole_curves:

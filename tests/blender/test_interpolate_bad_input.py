@@ -111,6 +111,18 @@ def test_muted_curves_are_skipped_byte_for_byte(keyrig, scene, run, reports) -> 
     assert muted.keyframe_points[-1].co.x == pytest.approx(39.0)
 
 
+def test_bspline_skips_quaternion_curves_and_says_why(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    ball.rotation_mode = "QUATERNION"
+    for frame, angle in ((1, 0.0), (8, 1.0), (15, 2.5), (20, 0.5)):
+        ball.rotation_quaternion = (np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0)
+        ball.keyframe_insert("rotation_quaternion", frame=frame)
+    before = {path: keys for path, keys in snapshot(keyrig, ball).items() if path[0] == "rotation_quaternion"}
+    assert run(mode="BSPLINE") == {"FINISHED"}
+    assert {path: keys for path, keys in snapshot(keyrig, ball).items() if path[0] == "rotation_quaternion"} == before
+    assert reports[0][1].endswith("skipped 4 F-curves with quaternion keys (B-spline would take them off unit length)")
+
+
 def test_curves_with_modifiers_are_skipped(keyrig, scene, run, reports) -> None:
     ball = key_ball(keyrig)
     for fcurve in curves_of(keyrig, ball).values():
