@@ -47,8 +47,9 @@ SUFFIX = ".toml"
 
 _TOP_LEVEL = ("keyrig_preset", "description", "values")
 _NAME_PUNCTUATION = " -.+"
-# Device names Windows refuses as file stems, with or without an extension.
-_RESERVED = {"con", "prn", "aux", "nul"} | {f"{device}{digit}" for device in ("com", "lpt") for digit in range(1, 10)}
+# Device names Windows refuses as file stems, with or without an extension: COM and LPT with a digit,
+# the superscripts ¹ ² ³ included (Windows reads them as digits there).
+_RESERVED = {"con", "prn", "aux", "nul"} | {device + digit for device in ("com", "lpt") for digit in "0123456789¹²³"}
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 _SHOWN = 60
@@ -123,7 +124,8 @@ def preset_name(name: object) -> str:
     """``name`` as a preset name: underscores read as spaces, runs of spaces as one, no spaces at
     either end.  Refused (ValueError naming ``name``): empty names, names longer than MAX_NAME,
     characters other than letters, digits, spaces and ``- . +`` (so no path separators), a leading
-    or trailing dot, ``..``, and names Windows reserves for devices (CON, NUL, COM1, ...)."""
+    or trailing dot, ``..``, and names Windows reserves for devices (CON, NUL, COM0 to COM9, COM¹,
+    LPT², ...)."""
     if not isinstance(name, str):
         raise ValueError(f"name must be a string, got {_shown(name)}")
     canonical = " ".join(name.replace("_", " ").split())

@@ -137,7 +137,7 @@ def test_a_user_preset_may_not_take_a_shipped_presets_name(keyrig, scene, user_p
 
 
 TRAVERSALS = ["../x", "../../x", "..", "../interpolation/Snappy", "..\\x", "/tmp/x", "sub/x", "C:\\x", "", "   ",
-              "CON", "nul", ".x"]
+              "CON", "nul", ".x", "COM\u00b9", "lpt\u00b3.txt", "COM0"]
 
 
 @pytest.mark.parametrize("name", TRAVERSALS)

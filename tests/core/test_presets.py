@@ -212,6 +212,12 @@ def test_names_are_canonical(name: str, canonical: str) -> None:
     ("nul.txt", "reserved for a device"),
     ("com1", "reserved for a device"),
     ("LPT9 ", "reserved for a device"),
+    ("COM0", "name 'COM0' is reserved for a device on Windows"),
+    ("lpt0.toml", "reserved for a device"),
+    ("COM\u00b9", "name 'COM\u00b9' is reserved for a device on Windows"),
+    ("com\u00b2", "reserved for a device"),
+    ("Lpt\u00b3.txt", "reserved for a device"),
+    ("LPT\u00b9 .tar.gz", "reserved for a device"),
     ("x" * 65, "name must be at most 64 characters, got 65"),
     (None, "name must be a string, got None"),
 ])
@@ -228,6 +234,7 @@ def _library(tmp_path: Path) -> presets.Library:
     (shipped / "README.md").write_text("not a preset")
     (shipped / ".hidden.toml").write_bytes(_preset("mode = 'LINEAR'"))
     (shipped / "CON.toml").write_bytes(_preset("mode = 'LINEAR'"))
+    (shipped / "LPT\u00b2.toml").write_bytes(_preset("mode = 'LINEAR'"))
     return presets.Library(shipped, user)
 
 
