@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import reprlib
 import stat
 import tempfile
 import tomllib
@@ -41,6 +42,10 @@ MAX_BYTES = 64 * 1024
 MAX_NAME = 64
 #: Longest description, in characters (it is a one-line tooltip).
 MAX_DESCRIPTION = 240
+#: Deepest nesting of arrays and inline tables in a file, and most parts of a dotted key (a preset
+#: needs one level and two parts).  tomllib recurses once per level (a 2 KB file 1000 deep would end
+#: in a RecursionError) and takes a minute over a 64 KB key ``x.a.a.a...``.
+MAX_NESTING = 16
 #: Value kinds, as Blender's RNA names property types.
 KINDS = ("BOOLEAN", "INT", "FLOAT", "STRING", "ENUM")
 SUFFIX = ".toml"
@@ -53,6 +58,26 @@ _RESERVED = {"con", "prn", "aux", "nul"} | {device + digit for device in ("com",
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 _SHOWN = 60
+# What nests: a dotted key of more than MAX_NESTING parts, and brackets anywhere but in strings and
+# comments.  Any other word is skipped whole (a long key is looked for where a word starts, and the
+# quantifiers are possessive, so the scan stays linear).  An unterminated string runs to the end of
+# its line (a multi-line one to the end of the text), as far as tomllib reads before refusing it.
+_KEY_PART = r"""(?: [A-Za-z0-9_-]++ | "(?:\\.|[^"\\\n])*+" | '[^'\n]*+' )"""
+_NESTING = re.compile(r"""
+      (?P<key> PART (?: [ \t]*+ \. [ \t]*+ PART ){LIMIT,} )
+    | [A-Za-z0-9_-]+
+    | "{3} (?:\\.|[^\\])*? (?:"{3,5}|\Z)    # a multi-line basic string, closed by 3 to 5 quotes
+    | '{3} .*? (?:'{3,5}|\Z)                # a multi-line literal string
+    | " (?:\\.|[^"\\\n])* "?               # a basic string
+    | ' [^'\n]* '?                          # a literal string
+    | \# [^\n]*                             # a comment
+    | (?P<opening> [\[{] ) | (?P<closing> [\]}] )
+""".replace("PART", _KEY_PART).replace("LIMIT", str(MAX_NESTING)), re.DOTALL | re.VERBOSE)
+# repr() recurses into nested values and writes every item: reprlib stops a few levels down and
+# after a few items, so a message stays short whatever a file or a script hands in.
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 4
+_REPR.maxstring = _REPR.maxlong = _REPR.maxother = MAX_BYTES
 
 
 @dataclass(frozen=True)
@@ -153,15 +178,17 @@ def parse(data: bytes, schema: Schema, source: str) -> tuple[str, dict[str, obje
     """(description, values) of the preset file ``data``, named ``source`` in every error.
 
     Refused with a ValueError: more than MAX_BYTES, bytes that are not UTF-8 (a byte-order mark is
-    allowed), text that is not TOML, a format version other than FORMAT_VERSION, a description
-    that is not one line, top-level keys other than ``keyrig_preset``, ``description`` and
-    ``[values]``, and any value ``validate`` refuses."""
+    allowed), arrays or inline tables nested more than MAX_NESTING deep or a key of more dotted
+    parts, text that is not TOML, a format version other than FORMAT_VERSION, a description that is
+    not one line, top-level keys other than ``keyrig_preset``, ``description`` and ``[values]``, and
+    any value ``validate`` refuses."""
     if len(data) > MAX_BYTES:
         raise ValueError(f"{source}: is {len(data)} bytes, more than the {MAX_BYTES} a preset may have")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise ValueError(f"{source}: is not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start})") from None
+    _check_nesting(text, source)
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -325,6 +352,23 @@ def _scan(directory: Path, shipped: bool) -> list[Entry]:
     return sorted(entries.values(), key=lambda entry: _natural_key(entry.name))
 
 
+def _check_nesting(text: str, source: str) -> None:
+    """Refuse ``text``, before tomllib reads it, if its arrays and inline tables nest more than
+    MAX_NESTING deep or a key has more than MAX_NESTING dotted parts (the line is named)."""
+    depth = 0
+    for match in _NESTING.finditer(text):
+        if match["key"]:
+            line = text.count("\n", 0, match.start()) + 1
+            raise ValueError(f"{source}: has a key of more than {MAX_NESTING} dotted parts (line {line})")
+        if match["opening"]:
+            depth += 1
+            if depth > MAX_NESTING:
+                line = text.count("\n", 0, match.start()) + 1
+                raise ValueError(f"{source}: nests arrays or inline tables more than {MAX_NESTING} deep (line {line})")
+        elif match["closing"]:
+            depth = max(depth - 1, 0)
+
+
 def _natural_key(name: str) -> tuple:
     return tuple((0, int(part), "") if part.isdigit() else (1, 0, part.casefold())
                  for part in re.split(r"(\d+)", name) if part)
@@ -398,6 +442,7 @@ def _toml_key(key: str) -> str:
 
 
 def _shown(value: object) -> str:
-    """``repr(value)``, shortened: an error message must stay readable whatever a file holds."""
-    text = repr(value)
+    """``repr(value)``, shortened (a few levels and items deep, at most _SHOWN characters): an error
+    message must stay readable whatever a file holds."""
+    text = _REPR.repr(value)
     return text if len(text) <= _SHOWN else text[: _SHOWN - 3] + "..."

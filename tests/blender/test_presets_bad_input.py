@@ -13,6 +13,7 @@ import pytest
 
 from preset_helpers import user_presets, values_of  # noqa: F401
 from recording_layout import RecordingLayout
+from test_ffd_modifier import cloud, mesh_object
 from test_interpolate import key_ball, snapshot
 
 HEADER = 'keyrig_preset = 1\ndescription = "Broken on purpose"\n\n[values]\n'
@@ -30,6 +31,10 @@ BROKEN = {
     "non-UTF-8 bytes": (HEADER.encode() + b'mode = "LIN\xc0EAR"\n', "is not UTF-8 text (byte 0xc0 at offset"),
     "10 MB": ((HEADER + 'mode = "LINEAR"\n').encode() + b"#" * TEN_MB,
               f"is {len(HEADER) + 16 + TEN_MB} bytes, more than the 65536 a preset may have"),
+    "1000-deep array": ((HEADER + "mode = " + "[" * 1000 + "]" * 1000 + "\n").encode(),
+                        "nests arrays or inline tables more than 16 deep (line 5)"),
+    "30000-part key": ((HEADER + 'mode = "LINEAR"\ntension' + ".a" * 30000 + " = 1\n").encode(),
+                       "has a key of more than 16 dotted parts (line 6)"),
 }
 
 
@@ -63,6 +68,41 @@ def test_a_broken_preset_is_refused_by_name_and_changes_nothing(keyrig, scene, u
     # The menu still lists it; its tooltip says what is wrong.
     assert "Broken" in keyrig.preset_library.names("interpolation")
     assert keyrig.preset_library.describe("interpolation", "Broken").startswith(f"Cannot use this preset: {path}: {message}")
+
+
+# A 1000-deep value for each family (issue #11): tomllib reads nesting recursively.
+DEEP = {
+    "interpolation": ("mode = " + "[" * 1000 + "]" * 1000, ("interpolate",)),
+    "retime": ("fps_from = " + "{a=" * 1000 + "1" + "}" * 1000, ("retime_scale", "retime_fps", "retime_pins")),
+    "ffd": ("divisions = " + "[" * 1000 + "]" * 1000, ("ffd_add",)),
+}
+
+
+@pytest.mark.parametrize("family", DEEP)
+def test_a_deeply_nested_preset_is_reported_by_every_tool_and_tooltip(keyrig, scene, user_presets, run, family) -> None:
+    text, tools = DEEP[family]
+    path = _write(user_presets, family, "Deep", (HEADER + text + "\n").encode())
+    message = f"{path}: nests arrays or inline tables more than 16 deep (line 5)"
+    target = mesh_object("Blob", cloud()) if family == "ffd" else key_ball(keyrig)
+    keys = snapshot(keyrig, target) if family != "ffd" else None
+    settings = getattr(scene, keyrig.preset_library.family(family).settings)
+    before = values_of(settings)
+    for tool in tools:
+        options = {} if family == "ffd" else {"scope": "OBJECTS"}
+        assert run(tool, preset="Deep", **options) == ({"CANCELLED"}, f"{message}; nothing was changed"), tool
+    assert run("preset_apply", family=family, name="Deep") == ({"CANCELLED"}, f"{message}; nothing was changed")
+    assert values_of(settings) == before
+    assert {obj.name for obj in bpy.data.objects} == {target.name} and not target.modifiers
+    if keys is not None:
+        assert snapshot(keyrig, target) == keys
+    # The menu, and every tooltip that names the preset, say what is wrong instead of raising.
+    menu = getattr(bpy.types, f"KEYRIG_MT_{family}_presets")
+    menu.draw(SimpleNamespace(layout=RecordingLayout(), family=menu.family), bpy.context)
+    tooltip = f"Cannot use this preset: {message}"
+    assert keyrig.preset_library.KEYRIG_OT_preset_apply.description(
+        bpy.context, SimpleNamespace(family=family, name="Deep")) == tooltip
+    for tool in tools:
+        assert getattr(bpy.types, f"KEYRIG_OT_{tool}").description(bpy.context, SimpleNamespace(preset="Deep")) == tooltip
 
 
 def test_values_an_operator_refuses_are_refused_before_any_is_set(keyrig, scene, user_presets) -> None:

@@ -140,6 +140,23 @@ BAD_FILES = {
     "description not a string": (b"keyrig_preset = 1\ndescription = 1\n[values]\nmode = 'LINEAR'\n",
                                  "description must be a string, got 1"),
     "duplicate key": (_preset("tension = 0.1\ntension = 0.2"), "is not a TOML preset"),
+    # tomllib reads nested arrays and inline tables recursively: 1000 levels exhaust the stack.
+    "1000-deep array": (_preset("mode = " + "[" * 1000 + "]" * 1000), "nests arrays or inline tables more than 16 deep (line 3)"),
+    "1000-deep inline table": (_preset("tension = " + "{a=" * 1000 + "1" + "}" * 1000),
+                               "nests arrays or inline tables more than 16 deep (line 3)"),
+    "1000-deep description": (b"keyrig_preset = 1\ndescription = " + b"[" * 1000 + b"]" * 1000, "nests arrays or inline tables"),
+    "1000-deep unterminated value": (_preset("mode = 'LINEAR'") + b"z = " + b"[{x=" * 500, "nests arrays or inline tables"),
+    "16-deep vector item": (_preset("offset = [" + "[" * 15 + "]" * 15 + ", 0, 0]"), "offset[0] must be a number, got [[[["),
+    "17-deep vector item": (_preset("offset = [" + "[" * 16 + "]" * 16 + ", 0, 0]"), "nests arrays or inline tables"),
+    # Dotted keys nest tables without brackets, and tomllib takes a minute over a 64 KB one.
+    "30000-part key": (_preset("tension" + ".a" * 30000 + " = 1"), "has a key of more than 16 dotted parts (line 3)"),
+    "17-part key": (_preset("tension" + ".a" * 16 + " = 1"), "has a key of more than 16 dotted parts (line 3)"),
+    "30000-part table header": (_preset("mode = 'LINEAR'") + b"[values.tension" + b".a" * 30000 + b"]\n",
+                                "has a key of more than 16 dotted parts (line 4)"),
+    "30000-part description": (b"keyrig_preset = 1\ndescription" + b".a" * 30000 + b" = 1\n[values]\nmode = 'LINEAR'\n",
+                               "has a key of more than 16 dotted parts (line 2)"),
+    "tables 30 deep": (_preset("tension" + ".a" * 15 + " = {" + "a." * 14 + "a = 1}"),
+                       "tension must be a number, got {'a': {'a': {'a': {'a': {...}}}}}"),
     "10 MB": (GOOD + b"#" * (10 * 1024 * 1024), f"is {len(GOOD) + 10 * 1024 * 1024} bytes, more than the 65536"),
 }
 
@@ -150,6 +167,24 @@ def test_bad_files_are_refused_naming_the_file_and_the_key(data: bytes, message:
         presets.parse(data, SCHEMA, "Broken.toml")
     assert str(error.value).startswith(f"Broken.toml: {message}"), str(error.value)
     assert len(str(error.value)) < 400
+
+
+def test_brackets_and_dotted_words_in_strings_and_comments_are_not_nesting() -> None:
+    schema = presets.Schema(tuple(presets.Field(name, "STRING") for name in "abcd"))
+    deep = "[{" * 20 + " a" + ".a" * 20
+    text = "\n".join([
+        f"keyrig_preset = 1  # {deep}",
+        f'description = "{deep} \\" {deep}"',
+        f"[values]  # {deep}",
+        f"a = '{deep}'",
+        f'b = """{deep}\\"""{deep}""""',
+        f"c = '''{deep}\n{deep}''''",
+        f'd = "# {deep}"  # {deep}',
+    ])
+    description, values = presets.parse(text.encode(), schema, "x.toml")
+    assert description == f'{deep} " {deep}'
+    # math to illustrate: \""" is a quote and two more; a closing """" holds one quote before the three.
+    assert values == {"a": deep, "b": f'{deep}"""{deep}"', "c": f"{deep}\n{deep}'", "d": f"# {deep}"}
 
 
 def test_a_string_of_python_is_only_ever_text() -> None:
