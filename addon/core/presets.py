@@ -26,6 +26,7 @@ import os
 import re
 import reprlib
 import stat
+import sys
 import tempfile
 import tomllib
 from collections.abc import Mapping
@@ -179,9 +180,10 @@ def parse(data: bytes, schema: Schema, source: str) -> tuple[str, dict[str, obje
 
     Refused with a ValueError: more than MAX_BYTES, bytes that are not UTF-8 (a byte-order mark is
     allowed), arrays or inline tables nested more than MAX_NESTING deep or a key of more dotted
-    parts, text that is not TOML, a format version other than FORMAT_VERSION, a description that is
-    not one line, top-level keys other than ``keyrig_preset``, ``description`` and ``[values]``, and
-    any value ``validate`` refuses."""
+    parts, text that is not TOML (a number of more digits than Python converts counts as not TOML),
+    a format version other than FORMAT_VERSION, a description that is not one line, top-level keys
+    other than ``keyrig_preset``, ``description`` and ``[values]``, and any value ``validate``
+    refuses."""
     if len(data) > MAX_BYTES:
         raise ValueError(f"{source}: is {len(data)} bytes, more than the {MAX_BYTES} a preset may have")
     try:
@@ -193,6 +195,11 @@ def parse(data: bytes, schema: Schema, source: str) -> tuple[str, dict[str, obje
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{source}: is not a TOML preset ({error})") from None
+    except ValueError:
+        # int() refuses more than sys.get_int_max_str_digits() digits (Python 3.11+), and tomllib
+        # lets that error, which names neither the file nor the line, through.
+        raise ValueError(f"{source}: is not a TOML preset (a number of more than "
+                         f"{sys.get_int_max_str_digits()} digits)") from None
     for key in document:
         if key not in _TOP_LEVEL:
             raise ValueError(f"{source}: unknown key {_shown(key)} (a preset holds keyrig_preset, description "

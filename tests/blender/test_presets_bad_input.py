@@ -35,6 +35,8 @@ BROKEN = {
                         "nests arrays or inline tables more than 16 deep (line 5)"),
     "30000-part key": ((HEADER + 'mode = "LINEAR"\ntension' + ".a" * 30000 + " = 1\n").encode(),
                        "has a key of more than 16 dotted parts (line 6)"),
+    "5000-digit integer": ((HEADER + 'mode = "STEPPED"\nstep_every = ' + "9" * 5000 + "\n").encode(),
+                           "is not a TOML preset (a number of more than"),
 }
 
 

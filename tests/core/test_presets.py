@@ -140,6 +140,10 @@ BAD_FILES = {
     "description not a string": (b"keyrig_preset = 1\ndescription = 1\n[values]\nmode = 'LINEAR'\n",
                                  "description must be a string, got 1"),
     "duplicate key": (_preset("tension = 0.1\ntension = 0.2"), "is not a TOML preset"),
+    # Python 3.11+ refuses to read an int of more than sys.get_int_max_str_digits() digits.
+    "5000-digit integer": (_preset("step_every = " + "9" * 5000), "is not a TOML preset (a number of more than "),
+    "5000-digit format version": (_preset("mode = 'LINEAR'", f"keyrig_preset = {'1' * 5000}\n"),
+                                  "is not a TOML preset (a number of more than "),
     # tomllib reads nested arrays and inline tables recursively: 1000 levels exhaust the stack.
     "1000-deep array": (_preset("mode = " + "[" * 1000 + "]" * 1000), "nests arrays or inline tables more than 16 deep (line 3)"),
     "1000-deep inline table": (_preset("tension = " + "{a=" * 1000 + "1" + "}" * 1000),
