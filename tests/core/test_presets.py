@@ -8,7 +8,9 @@ Blender.  Every refusal is a ValueError naming the file and, where there is one,
 from __future__ import annotations
 
 import ast
+import errno
 import math
+import os
 import struct
 import subprocess
 import sys
@@ -140,6 +142,11 @@ BAD_FILES = {
     "description not a string": (b"keyrig_preset = 1\ndescription = 1\n[values]\nmode = 'LINEAR'\n",
                                  "description must be a string, got 1"),
     "duplicate key": (_preset("tension = 0.1\ntension = 0.2"), "is not a TOML preset"),
+    "duplicate table": (_preset("mode = 'LINEAR'") + b"[values]\ntension = 0.2\n", "is not a TOML preset"),
+    "NUL byte": (_preset("mode = 'LINEAR'\x00"), "is not a TOML preset"),
+    "two byte-order marks": (b"\xef\xbb\xbf" + _preset("mode = 'LINEAR'", "\ufeffkeyrig_preset = 1\n"), "is not a TOML preset"),
+    "1e400": (_preset("tension = 1e400"), "tension must be in [-1, 1], got inf"),
+    "-1e400 in a vector": (_preset("offset = [0, -1e400, 0]"), "offset[1] must be in [-3.40282e+38, 3.40282e+38], got -inf"),
     # Python 3.11+ refuses to read an int of more than sys.get_int_max_str_digits() digits.
     "5000-digit integer": (_preset("step_every = " + "9" * 5000), "is not a TOML preset (a number of more than "),
     "5000-digit format version": (_preset("mode = 'LINEAR'", f"keyrig_preset = {'1' * 5000}\n"),
@@ -216,6 +223,24 @@ def test_read_refuses_what_is_not_a_regular_file(tmp_path: Path) -> None:
         presets.read(tmp_path / "Folder.toml", SCHEMA)
     with pytest.raises(ValueError, match=r"Missing\.toml: cannot be read"):
         presets.read(tmp_path / "Missing.toml", SCHEMA)
+
+
+def test_read_refuses_a_symlink_loop_and_an_unreadable_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    loop = tmp_path / "Loop.toml"
+    loop.symlink_to(loop)
+    with pytest.raises(ValueError, match=rf"Loop\.toml: cannot be read \({os.strerror(errno.ELOOP)}\)"):
+        presets.read(loop, SCHEMA)
+    library = presets.Library(tmp_path / "shipped", tmp_path)
+    assert library.entries() == []
+    # Tests run as root, whom chmod does not stop: the refusal open() gives anyone else is simulated.
+    (tmp_path / "Locked.toml").write_bytes(GOOD)
+
+    def refused(*args, **kwargs):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(presets, "open", refused, raising=False)
+    with pytest.raises(ValueError, match=rf"Locked\.toml: cannot be read \({os.strerror(errno.EACCES)}\)"):
+        presets.read(tmp_path / "Locked.toml", SCHEMA)
 
 
 @pytest.mark.parametrize("name, canonical", [
