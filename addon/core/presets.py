@@ -310,13 +310,19 @@ class Library:
                 existing = entry
         source = f"preset {canonical!r}"
         text = dumps(_description(description, source), validate(values, schema, source))
-        self.user.mkdir(parents=True, exist_ok=True)
-        path = self._user_path(self.user / file_name(canonical))
-        handle, temporary = tempfile.mkstemp(dir=self.user, prefix=".saving-", suffix=".tmp")
+        try:
+            self.user.mkdir(parents=True, exist_ok=True)
+            path = self._user_path(self.user / file_name(canonical))
+            handle, temporary = tempfile.mkstemp(dir=self.user, prefix=".saving-", suffix=".tmp")
+        except OSError as error:
+            raise ValueError(f"{self.user}: presets cannot be saved in this folder ({error.strerror})") from None
         try:
             with os.fdopen(handle, "wb") as stream:
                 stream.write(text.encode("utf-8"))
             os.replace(temporary, path)
+        except OSError as error:
+            os.unlink(temporary)
+            raise ValueError(f"{path}: cannot be written ({error.strerror})") from None
         except BaseException:
             os.unlink(temporary)
             raise
@@ -331,7 +337,10 @@ class Library:
         if entry.shipped:
             raise ValueError(f"name: {entry.name!r} is a shipped preset, which is read-only")
         path = self._user_path(entry.path)
-        path.unlink()
+        try:
+            path.unlink()
+        except OSError as error:
+            raise ValueError(f"{path}: cannot be removed ({error.strerror})") from None
         return path
 
     def _user_path(self, path: Path) -> Path:
@@ -342,10 +351,12 @@ class Library:
 
 
 def _scan(directory: Path, shipped: bool) -> list[Entry]:
-    """The preset files in ``directory`` (none if it does not exist); other files are ignored."""
+    """The preset files in ``directory``; other files are ignored.  None if it cannot be listed
+    (missing, not a folder, a symlink loop, unreadable): the other folder's presets stay usable,
+    and saving into it says what is wrong."""
     try:
         paths = sorted(directory.iterdir())
-    except (FileNotFoundError, NotADirectoryError):
+    except OSError:
         return []
     entries: dict[str, Entry] = {}
     for path in paths:

@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import bpy
 import pytest
 
-from preset_helpers import user_presets, values_of  # noqa: F401
+from preset_helpers import shipped_names, user_presets, values_of  # noqa: F401
 from recording_layout import RecordingLayout
 from test_ffd_modifier import cloud, mesh_object
 from test_interpolate import key_ball, snapshot
@@ -105,6 +105,21 @@ def test_a_deeply_nested_preset_is_reported_by_every_tool_and_tooltip(keyrig, sc
         bpy.context, SimpleNamespace(family=family, name="Deep")) == tooltip
     for tool in tools:
         assert getattr(bpy.types, f"KEYRIG_OT_{tool}").description(bpy.context, SimpleNamespace(preset="Deep")) == tooltip
+
+
+def test_a_user_folder_that_is_a_symlink_loop_leaves_the_shipped_presets_working(keyrig, scene, user_presets, run) -> None:
+    folder = user_presets / "interpolation"
+    user_presets.mkdir(parents=True, exist_ok=True)
+    folder.symlink_to(folder)
+    result, message = run("preset_add", family="interpolation", name="Mine")
+    assert result == {"CANCELLED"} and message.startswith(f"{folder}: presets cannot be saved in this folder (")
+    assert message.endswith("; no preset was saved")
+    assert run("preset_apply", family="interpolation", name="Snappy")[0] == {"FINISHED"}
+    key_ball(keyrig)
+    assert run("interpolate", preset="Snappy", scope="OBJECTS")[0] == {"FINISHED"}
+    menu = bpy.types.KEYRIG_MT_interpolation_presets
+    menu.draw(SimpleNamespace(layout=RecordingLayout(), family=menu.family), bpy.context)
+    assert sorted(keyrig.preset_library.names("interpolation")) == shipped_names("interpolation")
 
 
 def test_values_an_operator_refuses_are_refused_before_any_is_set(keyrig, scene, user_presets) -> None:

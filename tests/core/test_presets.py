@@ -11,6 +11,7 @@ import ast
 import errno
 import math
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -365,6 +366,46 @@ def test_path_traversal_is_refused_and_nothing_is_written(tmp_path: Path, name: 
     with pytest.raises(ValueError, match="name"):
         library.remove(name)
     assert _files(tmp_path) == before and not library.user.exists()
+
+
+@pytest.mark.parametrize("fault", ["symlink loop", "file"])
+def test_a_broken_user_folder_hides_no_shipped_preset_and_saving_says_why(tmp_path: Path, fault: str) -> None:
+    library = _library(tmp_path)
+    if fault == "symlink loop":
+        library.user.symlink_to(library.user)
+    else:
+        library.user.write_text("not a folder")
+    assert [entry.name for entry in library.entries()] == ["Linear", "Preset 9", "Preset 10", "Spline"]
+    assert library.load("spline", SCHEMA).values == {"mode": "CATMULL_ROM"}
+    before = _files(tmp_path)
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(library.user))}: presets cannot be saved in this folder \("):
+        library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+    with pytest.raises(ValueError, match="there is no preset 'Mine'"):
+        library.remove("Mine")
+    assert _files(tmp_path) == before
+
+
+def test_saving_over_a_folder_of_the_presets_name_is_refused_and_leaves_nothing(tmp_path: Path) -> None:
+    library = _library(tmp_path)
+    (library.user / "Mine.toml").mkdir(parents=True)
+    with pytest.raises(ValueError, match=rf"Mine\.toml: cannot be written \({os.strerror(errno.EISDIR)}\)"):
+        library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+    assert [path.name for path in library.user.iterdir()] == ["Mine.toml"]
+
+
+def test_a_preset_that_cannot_be_deleted_is_a_refusal(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    library = _library(tmp_path)
+    path = library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+
+    # A folder the user may not write to refuses an unlink (root is not refused: simulated).
+    def refused(self, missing_ok=False):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(Path, "unlink", refused)
+    with pytest.raises(ValueError, match=rf"Mine\.toml: cannot be removed \({os.strerror(errno.EACCES)}\)"):
+        library.remove("mine")
+    monkeypatch.undo()
+    assert path.exists()
 
 
 def test_saving_bad_values_writes_nothing(tmp_path: Path) -> None:
