@@ -24,7 +24,9 @@ from __future__ import annotations
 import math
 import os
 import re
+import reprlib
 import stat
+import sys
 import tempfile
 import tomllib
 from collections.abc import Mapping
@@ -41,17 +43,42 @@ MAX_BYTES = 64 * 1024
 MAX_NAME = 64
 #: Longest description, in characters (it is a one-line tooltip).
 MAX_DESCRIPTION = 240
+#: Deepest nesting of arrays and inline tables in a file, and most parts of a dotted key (a preset
+#: needs one level and two parts).  tomllib recurses once per level (a 2 KB file 1000 deep would end
+#: in a RecursionError) and takes a minute over a 64 KB key ``x.a.a.a...``.
+MAX_NESTING = 16
 #: Value kinds, as Blender's RNA names property types.
 KINDS = ("BOOLEAN", "INT", "FLOAT", "STRING", "ENUM")
 SUFFIX = ".toml"
 
 _TOP_LEVEL = ("keyrig_preset", "description", "values")
 _NAME_PUNCTUATION = " -.+"
-# Device names Windows refuses as file stems, with or without an extension.
-_RESERVED = {"con", "prn", "aux", "nul"} | {f"{device}{digit}" for device in ("com", "lpt") for digit in range(1, 10)}
+# Device names Windows refuses as file stems, with or without an extension: COM and LPT with a digit,
+# the superscripts ¹ ² ³ included (Windows reads them as digits there).
+_RESERVED = {"con", "prn", "aux", "nul"} | {device + digit for device in ("com", "lpt") for digit in "0123456789¹²³"}
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 _ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 _SHOWN = 60
+# What nests: a dotted key of more than MAX_NESTING parts, and brackets anywhere but in strings and
+# comments.  Any other word is skipped whole (a long key is looked for where a word starts, and the
+# quantifiers are possessive, so the scan stays linear).  An unterminated string runs to the end of
+# its line (a multi-line one to the end of the text), as far as tomllib reads before refusing it.
+_KEY_PART = r"""(?: [A-Za-z0-9_-]++ | "(?:\\.|[^"\\\n])*+" | '[^'\n]*+' )"""
+_NESTING = re.compile(r"""
+      (?P<key> PART (?: [ \t]*+ \. [ \t]*+ PART ){LIMIT,} )
+    | [A-Za-z0-9_-]+
+    | "{3} (?:\\.|[^\\])*? (?:"{3,5}|\Z)    # a multi-line basic string, closed by 3 to 5 quotes
+    | '{3} .*? (?:'{3,5}|\Z)                # a multi-line literal string
+    | " (?:\\.|[^"\\\n])* "?               # a basic string
+    | ' [^'\n]* '?                          # a literal string
+    | \# [^\n]*                             # a comment
+    | (?P<opening> [\[{] ) | (?P<closing> [\]}] )
+""".replace("PART", _KEY_PART).replace("LIMIT", str(MAX_NESTING)), re.DOTALL | re.VERBOSE)
+# repr() recurses into nested values and writes every item: reprlib stops a few levels down and
+# after a few items, so a message stays short whatever a file or a script hands in.
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 4
+_REPR.maxstring = _REPR.maxlong = _REPR.maxother = MAX_BYTES
 
 
 @dataclass(frozen=True)
@@ -123,7 +150,8 @@ def preset_name(name: object) -> str:
     """``name`` as a preset name: underscores read as spaces, runs of spaces as one, no spaces at
     either end.  Refused (ValueError naming ``name``): empty names, names longer than MAX_NAME,
     characters other than letters, digits, spaces and ``- . +`` (so no path separators), a leading
-    or trailing dot, ``..``, and names Windows reserves for devices (CON, NUL, COM1, ...)."""
+    or trailing dot, ``..``, and names Windows reserves for devices (CON, NUL, COM0 to COM9, COM¹,
+    LPT², ...)."""
     if not isinstance(name, str):
         raise ValueError(f"name must be a string, got {_shown(name)}")
     canonical = " ".join(name.replace("_", " ").split())
@@ -151,19 +179,27 @@ def parse(data: bytes, schema: Schema, source: str) -> tuple[str, dict[str, obje
     """(description, values) of the preset file ``data``, named ``source`` in every error.
 
     Refused with a ValueError: more than MAX_BYTES, bytes that are not UTF-8 (a byte-order mark is
-    allowed), text that is not TOML, a format version other than FORMAT_VERSION, a description
-    that is not one line, top-level keys other than ``keyrig_preset``, ``description`` and
-    ``[values]``, and any value ``validate`` refuses."""
+    allowed), arrays or inline tables nested more than MAX_NESTING deep or a key of more dotted
+    parts, text that is not TOML (a number of more digits than Python converts counts as not TOML),
+    a format version other than FORMAT_VERSION, a description that is not one line, top-level keys
+    other than ``keyrig_preset``, ``description`` and ``[values]``, and any value ``validate``
+    refuses."""
     if len(data) > MAX_BYTES:
         raise ValueError(f"{source}: is {len(data)} bytes, more than the {MAX_BYTES} a preset may have")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise ValueError(f"{source}: is not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start})") from None
+    _check_nesting(text, source)
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{source}: is not a TOML preset ({error})") from None
+    except ValueError:
+        # int() refuses more than sys.get_int_max_str_digits() digits (Python 3.11+), and tomllib
+        # lets that error, which names neither the file nor the line, through.
+        raise ValueError(f"{source}: is not a TOML preset (a number of more than "
+                         f"{sys.get_int_max_str_digits()} digits)") from None
     for key in document:
         if key not in _TOP_LEVEL:
             raise ValueError(f"{source}: unknown key {_shown(key)} (a preset holds keyrig_preset, description "
@@ -274,13 +310,19 @@ class Library:
                 existing = entry
         source = f"preset {canonical!r}"
         text = dumps(_description(description, source), validate(values, schema, source))
-        self.user.mkdir(parents=True, exist_ok=True)
-        path = self._user_path(self.user / file_name(canonical))
-        handle, temporary = tempfile.mkstemp(dir=self.user, prefix=".saving-", suffix=".tmp")
+        try:
+            self.user.mkdir(parents=True, exist_ok=True)
+            path = self._user_path(self.user / file_name(canonical))
+            handle, temporary = tempfile.mkstemp(dir=self.user, prefix=".saving-", suffix=".tmp")
+        except OSError as error:
+            raise ValueError(f"{self.user}: presets cannot be saved in this folder ({error.strerror})") from None
         try:
             with os.fdopen(handle, "wb") as stream:
                 stream.write(text.encode("utf-8"))
             os.replace(temporary, path)
+        except OSError as error:
+            os.unlink(temporary)
+            raise ValueError(f"{path}: cannot be written ({error.strerror})") from None
         except BaseException:
             os.unlink(temporary)
             raise
@@ -295,7 +337,10 @@ class Library:
         if entry.shipped:
             raise ValueError(f"name: {entry.name!r} is a shipped preset, which is read-only")
         path = self._user_path(entry.path)
-        path.unlink()
+        try:
+            path.unlink()
+        except OSError as error:
+            raise ValueError(f"{path}: cannot be removed ({error.strerror})") from None
         return path
 
     def _user_path(self, path: Path) -> Path:
@@ -306,10 +351,12 @@ class Library:
 
 
 def _scan(directory: Path, shipped: bool) -> list[Entry]:
-    """The preset files in ``directory`` (none if it does not exist); other files are ignored."""
+    """The preset files in ``directory``; other files are ignored.  None if it cannot be listed
+    (missing, not a folder, a symlink loop, unreadable): the other folder's presets stay usable,
+    and saving into it says what is wrong."""
     try:
         paths = sorted(directory.iterdir())
-    except (FileNotFoundError, NotADirectoryError):
+    except OSError:
         return []
     entries: dict[str, Entry] = {}
     for path in paths:
@@ -321,6 +368,23 @@ def _scan(directory: Path, shipped: bool) -> list[Entry]:
             continue
         entries.setdefault(name.casefold(), Entry(name, path, shipped))
     return sorted(entries.values(), key=lambda entry: _natural_key(entry.name))
+
+
+def _check_nesting(text: str, source: str) -> None:
+    """Refuse ``text``, before tomllib reads it, if its arrays and inline tables nest more than
+    MAX_NESTING deep or a key has more than MAX_NESTING dotted parts (the line is named)."""
+    depth = 0
+    for match in _NESTING.finditer(text):
+        if match["key"]:
+            line = text.count("\n", 0, match.start()) + 1
+            raise ValueError(f"{source}: has a key of more than {MAX_NESTING} dotted parts (line {line})")
+        if match["opening"]:
+            depth += 1
+            if depth > MAX_NESTING:
+                line = text.count("\n", 0, match.start()) + 1
+                raise ValueError(f"{source}: nests arrays or inline tables more than {MAX_NESTING} deep (line {line})")
+        elif match["closing"]:
+            depth = max(depth - 1, 0)
 
 
 def _natural_key(name: str) -> tuple:
@@ -396,6 +460,7 @@ def _toml_key(key: str) -> str:
 
 
 def _shown(value: object) -> str:
-    """``repr(value)``, shortened: an error message must stay readable whatever a file holds."""
-    text = repr(value)
+    """``repr(value)``, shortened (a few levels and items deep, at most _SHOWN characters): an error
+    message must stay readable whatever a file holds."""
+    text = _REPR.repr(value)
     return text if len(text) <= _SHOWN else text[: _SHOWN - 3] + "..."

@@ -8,7 +8,10 @@ Blender.  Every refusal is a ValueError naming the file and, where there is one,
 from __future__ import annotations
 
 import ast
+import errno
 import math
+import os
+import re
 import struct
 import subprocess
 import sys
@@ -140,6 +143,32 @@ BAD_FILES = {
     "description not a string": (b"keyrig_preset = 1\ndescription = 1\n[values]\nmode = 'LINEAR'\n",
                                  "description must be a string, got 1"),
     "duplicate key": (_preset("tension = 0.1\ntension = 0.2"), "is not a TOML preset"),
+    "duplicate table": (_preset("mode = 'LINEAR'") + b"[values]\ntension = 0.2\n", "is not a TOML preset"),
+    "NUL byte": (_preset("mode = 'LINEAR'\x00"), "is not a TOML preset"),
+    "two byte-order marks": (b"\xef\xbb\xbf" + _preset("mode = 'LINEAR'", "\ufeffkeyrig_preset = 1\n"), "is not a TOML preset"),
+    "1e400": (_preset("tension = 1e400"), "tension must be in [-1, 1], got inf"),
+    "-1e400 in a vector": (_preset("offset = [0, -1e400, 0]"), "offset[1] must be in [-3.40282e+38, 3.40282e+38], got -inf"),
+    # Python 3.11+ refuses to read an int of more than sys.get_int_max_str_digits() digits.
+    "5000-digit integer": (_preset("step_every = " + "9" * 5000), "is not a TOML preset (a number of more than "),
+    "5000-digit format version": (_preset("mode = 'LINEAR'", f"keyrig_preset = {'1' * 5000}\n"),
+                                  "is not a TOML preset (a number of more than "),
+    # tomllib reads nested arrays and inline tables recursively: 1000 levels exhaust the stack.
+    "1000-deep array": (_preset("mode = " + "[" * 1000 + "]" * 1000), "nests arrays or inline tables more than 16 deep (line 3)"),
+    "1000-deep inline table": (_preset("tension = " + "{a=" * 1000 + "1" + "}" * 1000),
+                               "nests arrays or inline tables more than 16 deep (line 3)"),
+    "1000-deep description": (b"keyrig_preset = 1\ndescription = " + b"[" * 1000 + b"]" * 1000, "nests arrays or inline tables"),
+    "1000-deep unterminated value": (_preset("mode = 'LINEAR'") + b"z = " + b"[{x=" * 500, "nests arrays or inline tables"),
+    "16-deep vector item": (_preset("offset = [" + "[" * 15 + "]" * 15 + ", 0, 0]"), "offset[0] must be a number, got [[[["),
+    "17-deep vector item": (_preset("offset = [" + "[" * 16 + "]" * 16 + ", 0, 0]"), "nests arrays or inline tables"),
+    # Dotted keys nest tables without brackets, and tomllib takes a minute over a 64 KB one.
+    "30000-part key": (_preset("tension" + ".a" * 30000 + " = 1"), "has a key of more than 16 dotted parts (line 3)"),
+    "17-part key": (_preset("tension" + ".a" * 16 + " = 1"), "has a key of more than 16 dotted parts (line 3)"),
+    "30000-part table header": (_preset("mode = 'LINEAR'") + b"[values.tension" + b".a" * 30000 + b"]\n",
+                                "has a key of more than 16 dotted parts (line 4)"),
+    "30000-part description": (b"keyrig_preset = 1\ndescription" + b".a" * 30000 + b" = 1\n[values]\nmode = 'LINEAR'\n",
+                               "has a key of more than 16 dotted parts (line 2)"),
+    "tables 30 deep": (_preset("tension" + ".a" * 15 + " = {" + "a." * 14 + "a = 1}"),
+                       "tension must be a number, got {'a': {'a': {'a': {'a': {...}}}}}"),
     "10 MB": (GOOD + b"#" * (10 * 1024 * 1024), f"is {len(GOOD) + 10 * 1024 * 1024} bytes, more than the 65536"),
 }
 
@@ -150,6 +179,24 @@ def test_bad_files_are_refused_naming_the_file_and_the_key(data: bytes, message:
         presets.parse(data, SCHEMA, "Broken.toml")
     assert str(error.value).startswith(f"Broken.toml: {message}"), str(error.value)
     assert len(str(error.value)) < 400
+
+
+def test_brackets_and_dotted_words_in_strings_and_comments_are_not_nesting() -> None:
+    schema = presets.Schema(tuple(presets.Field(name, "STRING") for name in "abcd"))
+    deep = "[{" * 20 + " a" + ".a" * 20
+    text = "\n".join([
+        f"keyrig_preset = 1  # {deep}",
+        f'description = "{deep} \\" {deep}"',
+        f"[values]  # {deep}",
+        f"a = '{deep}'",
+        f'b = """{deep}\\"""{deep}""""',
+        f"c = '''{deep}\n{deep}''''",
+        f'd = "# {deep}"  # {deep}',
+    ])
+    description, values = presets.parse(text.encode(), schema, "x.toml")
+    assert description == f'{deep} " {deep}'
+    # math to illustrate: \""" is a quote and two more; a closing """" holds one quote before the three.
+    assert values == {"a": deep, "b": f'{deep}"""{deep}"', "c": f"{deep}\n{deep}'", "d": f"# {deep}"}
 
 
 def test_a_string_of_python_is_only_ever_text() -> None:
@@ -177,6 +224,24 @@ def test_read_refuses_what_is_not_a_regular_file(tmp_path: Path) -> None:
         presets.read(tmp_path / "Folder.toml", SCHEMA)
     with pytest.raises(ValueError, match=r"Missing\.toml: cannot be read"):
         presets.read(tmp_path / "Missing.toml", SCHEMA)
+
+
+def test_read_refuses_a_symlink_loop_and_an_unreadable_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    loop = tmp_path / "Loop.toml"
+    loop.symlink_to(loop)
+    with pytest.raises(ValueError, match=rf"Loop\.toml: cannot be read \({os.strerror(errno.ELOOP)}\)"):
+        presets.read(loop, SCHEMA)
+    library = presets.Library(tmp_path / "shipped", tmp_path)
+    assert library.entries() == []
+    # Tests run as root, whom chmod does not stop: the refusal open() gives anyone else is simulated.
+    (tmp_path / "Locked.toml").write_bytes(GOOD)
+
+    def refused(*args, **kwargs):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(presets, "open", refused, raising=False)
+    with pytest.raises(ValueError, match=rf"Locked\.toml: cannot be read \({os.strerror(errno.EACCES)}\)"):
+        presets.read(tmp_path / "Locked.toml", SCHEMA)
 
 
 @pytest.mark.parametrize("name, canonical", [
@@ -212,6 +277,12 @@ def test_names_are_canonical(name: str, canonical: str) -> None:
     ("nul.txt", "reserved for a device"),
     ("com1", "reserved for a device"),
     ("LPT9 ", "reserved for a device"),
+    ("COM0", "name 'COM0' is reserved for a device on Windows"),
+    ("lpt0.toml", "reserved for a device"),
+    ("COM\u00b9", "name 'COM\u00b9' is reserved for a device on Windows"),
+    ("com\u00b2", "reserved for a device"),
+    ("Lpt\u00b3.txt", "reserved for a device"),
+    ("LPT\u00b9 .tar.gz", "reserved for a device"),
     ("x" * 65, "name must be at most 64 characters, got 65"),
     (None, "name must be a string, got None"),
 ])
@@ -228,6 +299,7 @@ def _library(tmp_path: Path) -> presets.Library:
     (shipped / "README.md").write_text("not a preset")
     (shipped / ".hidden.toml").write_bytes(_preset("mode = 'LINEAR'"))
     (shipped / "CON.toml").write_bytes(_preset("mode = 'LINEAR'"))
+    (shipped / "LPT\u00b2.toml").write_bytes(_preset("mode = 'LINEAR'"))
     return presets.Library(shipped, user)
 
 
@@ -294,6 +366,46 @@ def test_path_traversal_is_refused_and_nothing_is_written(tmp_path: Path, name: 
     with pytest.raises(ValueError, match="name"):
         library.remove(name)
     assert _files(tmp_path) == before and not library.user.exists()
+
+
+@pytest.mark.parametrize("fault", ["symlink loop", "file"])
+def test_a_broken_user_folder_hides_no_shipped_preset_and_saving_says_why(tmp_path: Path, fault: str) -> None:
+    library = _library(tmp_path)
+    if fault == "symlink loop":
+        library.user.symlink_to(library.user)
+    else:
+        library.user.write_text("not a folder")
+    assert [entry.name for entry in library.entries()] == ["Linear", "Preset 9", "Preset 10", "Spline"]
+    assert library.load("spline", SCHEMA).values == {"mode": "CATMULL_ROM"}
+    before = _files(tmp_path)
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(library.user))}: presets cannot be saved in this folder \("):
+        library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+    with pytest.raises(ValueError, match="there is no preset 'Mine'"):
+        library.remove("Mine")
+    assert _files(tmp_path) == before
+
+
+def test_saving_over_a_folder_of_the_presets_name_is_refused_and_leaves_nothing(tmp_path: Path) -> None:
+    library = _library(tmp_path)
+    (library.user / "Mine.toml").mkdir(parents=True)
+    with pytest.raises(ValueError, match=rf"Mine\.toml: cannot be written \({os.strerror(errno.EISDIR)}\)"):
+        library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+    assert [path.name for path in library.user.iterdir()] == ["Mine.toml"]
+
+
+def test_a_preset_that_cannot_be_deleted_is_a_refusal(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    library = _library(tmp_path)
+    path = library.save("Mine", "", {"mode": "LINEAR"}, SCHEMA)
+
+    # A folder the user may not write to refuses an unlink (root is not refused: simulated).
+    def refused(self, missing_ok=False):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(Path, "unlink", refused)
+    with pytest.raises(ValueError, match=rf"Mine\.toml: cannot be removed \({os.strerror(errno.EACCES)}\)"):
+        library.remove("mine")
+    monkeypatch.undo()
+    assert path.exists()
 
 
 def test_saving_bad_values_writes_nothing(tmp_path: Path) -> None:
