@@ -15,9 +15,9 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, StringProperty
 
-from . import anim_data, preset_library
+from . import anim_data, preset_library, retime_modifiers
 from .core import timing
-from .core.interpolation import Keys
+from .core.interpolation import INTERPOLATION_ELASTIC, Keys
 
 SCOPES = (
     ("AUTO", "Auto", "Selected keys in an animation editor; the selected objects' animation elsewhere"),
@@ -77,6 +77,12 @@ class _Work:
     curves: list[tuple[bpy.types.FCurve, Keys, Keys]] = field(default_factory=list)
     kept_subframe: int = 0
     deviation: float = 0.0
+    unmeasured: int = 0
+    periods: list[tuple[bpy.types.FCurve, np.ndarray]] = field(default_factory=list)
+    modifiers: list[retime_modifiers.Write] = field(default_factory=list)
+    modified_curves: int = 0
+    legacy_noise: int = 0
+    affine: bool = True
     scene: _ScenePlan | None = None
 
 
@@ -148,7 +154,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         """Map every curve's keys; raises ValueError (naming the F-curve) if any cannot be mapped.
         Pivots and pins are scene frames: a curve tweaked through an NLA strip is retimed on the
         strip's clock."""
-        work = _Work(whole_curves)
+        work = _Work(whole_curves, affine=isinstance(time_map, timing.AffineMap))
         snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
         for fcurve in curves.fcurves:
@@ -165,10 +171,21 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
                     # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
                     deviation = timing.max_deviation(before, snapped.keys, curve_map)
                     work.deviation = max(work.deviation, deviation)
+                    work.unmeasured += timing.unmeasured_segments(before, curve_map)
+                if (before.interpolation == INTERPOLATION_ELASTIC).any():
+                    # An elastic key's period is in frames: it stretches with its segment.
+                    periods = np.empty(len(before.co), dtype=np.float32)
+                    fcurve.keyframe_points.foreach_get("period", periods)
+                    work.periods.append((fcurve, timing.stretched_lengths(before, snapped.keys, periods)))
+                # A whole curve's modifiers keep their timing relative to its keys.
+                writes = retime_modifiers.plan(fcurve, before, curve_map) if whole_curves else []
             except ValueError as error:
                 raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
             if collisions == "KEEP_SUBFRAME":
                 work.kept_subframe += snapped.kept_subframe
+            work.modifiers += writes
+            work.modified_curves += bool(writes)
+            work.legacy_noise += whole_curves and any(map(retime_modifiers.legacy_noise, fcurve.modifiers))
             work.curves.append((fcurve, before, snapped.keys))
         return work
 
@@ -204,6 +221,9 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             return {"CANCELLED"}
         for fcurve, before, after in work.curves:
             anim_data.write_keys(fcurve, after, before, selection=False)
+        for fcurve, periods in work.periods:
+            fcurve.keyframe_points.foreach_set("period", periods.astype(np.float32))
+        retime_modifiers.write(work.modifiers)
         if work.scene is not None:
             _write_scene(context.scene, work.scene)
         anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in work.curves})
@@ -218,6 +238,15 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             message += f" and {count} NLA strip{'s' if count != 1 else ''}"
         if work.whole_curves and self.measure:
             message += f", max deviation {work.deviation:.3g}"
+            if work.unmeasured:
+                message += (f" (not measured on {work.unmeasured} segment{'s' if work.unmeasured != 1 else ''} "
+                            "eased by Back, Bounce, Elastic and the like)")
+        if work.modified_curves:
+            curves = work.modified_curves
+            message += (f"; retimed the modifiers of {curves} F-curve{'s' if curves != 1 else ''}"
+                        + ("" if work.affine else ", linearly between its keys"))
+        if work.legacy_noise:
+            message += "; Blender's legacy Noise keeps its speed, not its exact pattern"
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
         return message + (f"; {skipped}" if skipped else "")

@@ -40,6 +40,7 @@ from . import basis, checks
 INTERPOLATION_CONSTANT = 0
 INTERPOLATION_LINEAR = 1
 INTERPOLATION_BEZIER = 2
+INTERPOLATION_ELASTIC = 7
 INTERPOLATION_SINE = 12
 
 EASING_AUTO = 0
@@ -877,7 +878,9 @@ def _sine_values(
     )
 
 
-_EVALUATED = (
+#: The interpolations evaluate() computes; Blender's other easings (BACK, BOUNCE, ELASTIC, ...)
+#: it refuses.
+EVALUATED = (
     INTERPOLATION_CONSTANT, INTERPOLATION_LINEAR, INTERPOLATION_BEZIER, INTERPOLATION_SINE
 )
 
@@ -891,7 +894,7 @@ def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
     keys = _checked(keys)
     samples = np.asarray(frames, dtype=float)
     _finite(samples, "frames")
-    unsupported = ~np.isin(keys.interpolation[:-1], _EVALUATED)
+    unsupported = ~np.isin(keys.interpolation[:-1], EVALUATED)
     if unsupported.any():
         index = int(np.flatnonzero(unsupported)[0])
         raise ValueError(

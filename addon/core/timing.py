@@ -823,6 +823,14 @@ def max_deviation(
         return float(np.max(np.abs(after.co[:, 1] - before.co[:, 1]), initial=0.0))
     key_frames = after.co[:, 0]
     inexact = _inexact_segments(before, time_map)
+    unevaluated = _unevaluated(before)
+    if unevaluated.any():
+        # Easings evaluate() does not compute: sampled nowhere (unmeasured_segments counts the
+        # ones that may deviate; the others map exactly), and evaluated as LINEAR so that the
+        # rest of the curve can be.
+        for keys in (before, after):
+            keys.interpolation[:-1][unevaluated] = interpolation.INTERPOLATION_LINEAR
+        inexact = inexact & ~unevaluated
     if inexact.all():
         grid = np.linspace(key_frames[0], key_frames[-1], int(samples))
     else:
@@ -839,6 +847,39 @@ def max_deviation(
         before, time_map.inverse(frames)
     )
     return float(np.max(np.abs(difference)))
+
+
+def _unevaluated(keys: interpolation.Keys) -> np.ndarray:
+    """Which segments have an easing interpolation.evaluate does not compute (BACK, ELASTIC, ...)."""
+    return ~np.isin(keys.interpolation[:-1], interpolation.EVALUATED)
+
+
+def unmeasured_segments(keys: interpolation.Keys, time_map: TimeMap) -> int:
+    """How many of the key segments max_deviation leaves unmeasured: those whose easing
+    interpolation.evaluate does not compute (BACK, BOUNCE, ELASTIC, ...) where the retime may not
+    reproduce them exactly (the map is not affine over them). Under an affine map every easing
+    maps exactly: Blender evaluates it at the fraction of its segment's duration, which the map
+    keeps (ELASTIC's period, in frames, follows with stretched_lengths)."""
+    keys = _keys(keys)
+    if len(keys.co) < 2:
+        return 0
+    return int(np.count_nonzero(_inexact_segments(keys, _time_map(time_map)) & _unevaluated(keys)))
+
+
+def stretched_lengths(before: interpolation.Keys, after: interpolation.Keys, lengths: npt.ArrayLike) -> np.ndarray:
+    """Frame lengths that belong to each key's segment (an ELASTIC key's period) once the keys
+    `before` are retimed to `after`: each scaled by its segment's stretch,
+    (t′_{k+1} − t′_k)/(t_{k+1} − t_k); the last key's, which has no segment, stays. Exact where
+    the segment's map is affine, as it then is for every easing."""
+    before, after = _keys(before), _keys(after)
+    if len(after.co) != len(before.co):
+        raise ValueError(f"after: must have as many keys as before ({len(before.co)}), got {len(after.co)}")
+    values = _frames(lengths, "lengths")
+    if values.shape != (len(before.co),):
+        raise ValueError(f"lengths must be one per key ({len(before.co)}), got shape {values.shape}")
+    stretch = np.ones(len(values))
+    stretch[:-1] = np.diff(after.co[:, 0]) / np.diff(before.co[:, 0])
+    return values * stretch
 
 
 def _inexact_segments(keys: interpolation.Keys, time_map: TimeMap) -> np.ndarray:

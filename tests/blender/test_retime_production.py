@@ -394,3 +394,101 @@ def test_whole_scene_keeps_every_nla_motion_in_seconds(keyrig, scene, run, opera
     # Math to illustrate: both conversions keep frame 1 and scale the time after it by the factor.
     after = _motion(objects, 1.0 + factor * (old_frames - 1.0))
     np.testing.assert_allclose(after, before, rtol=0, atol=2e-5 * np.ptp(before))
+
+
+# --- F-modifiers and easings --------------------------------------------------------------------
+
+
+def _configure(modifier) -> None:
+    """Settings in frames for each kind of F-modifier, away from their defaults."""
+    kind = modifier.type
+    if kind == "NOISE":
+        modifier.scale, modifier.offset, modifier.strength, modifier.phase = 3.0, 2.5, 2.0, 0.7
+    elif kind == "STEPPED":
+        modifier.frame_step, modifier.frame_offset = 2.0, 1.0
+    elif kind == "GENERATOR":
+        modifier.use_additive = True
+        modifier.poly_order = 2
+        modifier.coefficients = (0.5, -0.2, 0.03)
+    elif kind == "FNGENERATOR":
+        modifier.use_additive = True
+        modifier.phase_multiplier, modifier.phase_offset, modifier.amplitude = 0.7, 0.4, 0.5
+    elif kind == "LIMITS":
+        modifier.use_min_x = modifier.use_max_x = True
+        modifier.min_x, modifier.max_x = 3.0, 15.0
+    elif kind == "ENVELOPE":
+        for frame, low, high in ((2.0, -1.0, 1.0), (9.0, -0.5, 2.0), (16.0, 0.0, 1.0)):
+            point = modifier.control_points.add(frame)
+            point.min, point.max = low, high
+
+
+MODIFIERS = ["NOISE", "STEPPED", "GENERATOR", "FACTORISED", "FNGENERATOR", "LIMITS", "ENVELOPE", "RANGE"]
+
+
+@pytest.mark.parametrize("kind", MODIFIERS)
+def test_modifiers_keep_their_timing_through_a_retime(keyrig, scene, run, kind) -> None:
+    ball = key_ball(keyrig)
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    modifier = fcurve.modifiers.new({"FACTORISED": "GENERATOR", "RANGE": "NOISE"}.get(kind, kind))
+    _configure(modifier)
+    if kind == "FACTORISED":
+        modifier.mode, modifier.poly_order = "POLYNOMIAL_FACTORISED", 2
+        modifier.coefficients = (0.1, 1.0, -0.05, 2.0)
+    if kind == "RANGE":
+        modifier.use_restricted_range = True
+        modifier.frame_start, modifier.frame_end, modifier.blend_in, modifier.blend_out = 4.0, 14.0, 2.0, 3.0
+    old_frames = np.linspace(0.0, 22.0, 443)
+    before = np.array([fcurve.evaluate(frame) for frame in old_frames])
+    result, message = run("retime_scale", factor=1.5, pivot=3.0, scope="OBJECTS")
+    assert result == {"FINISHED"} and "retimed the modifiers of 1 F-curve" in message, message
+    # Math to illustrate: the whole evaluated curve, modifier included, at 3 + 1.5 (t − 3) is what
+    # it was at t.
+    after = np.array([fcurve.evaluate(frame) for frame in 3.0 + 1.5 * (old_frames - 3.0)])
+    if keyrig.retime_modifiers.legacy_noise(modifier):
+        # Blender 4.2's only noise divides a constant by the scale too: the speed is kept (scale
+        # and offset follow the keys), not the exact pattern.
+        assert "legacy Noise keeps its speed" in message
+        assert (modifier.scale, modifier.offset) == pytest.approx((4.5, 2.25))
+        return
+    if kind == "STEPPED":
+        # A step's edge can fall either side of a sample after float32 rounding: compare away from edges.
+        keep = np.abs(((old_frames - 1.0) / 2.0) - np.round((old_frames - 1.0) / 2.0)) > 0.01
+        before, after = before[keep], after[keep]
+    np.testing.assert_allclose(after, before, rtol=0, atol=2e-5 * np.ptp(before))
+
+
+def test_pins_retime_modifiers_linearly_and_say_so(keyrig, scene, run) -> None:
+    ball = key_ball(keyrig)
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    _configure(fcurve.modifiers.new("NOISE"))
+    pins = [{"name": "", "old": 1.0, "new": 1.0}, {"name": "", "old": 8.0, "new": 14.0}, {"name": "", "old": 20.0, "new": 26.0}]
+    result, message = run("retime_pins", pins=pins, scope="OBJECTS")
+    assert result == {"FINISHED"} and "retimed the modifiers of 1 F-curve, linearly between its keys" in message
+    # The line through f at the first and last keys: slope (26 − 1)/(20 − 1).
+    assert fcurve.modifiers[0].scale == pytest.approx(3.0 * 25 / 19, rel=1e-6)
+
+
+def test_a_modifier_setting_blender_cannot_hold_refuses_the_retime(keyrig, scene, run) -> None:
+    ball = key_ball(keyrig)
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    modifier = fcurve.modifiers.new("STEPPED")
+    modifier.frame_step = 2.0
+    keys = snapshot(keyrig, ball)
+    result, message = run("retime_scale", factor=1e-4, pivot=1.0, scope="OBJECTS", measure=False)
+    # Keys 1.5 frames apart would also collide at ×1e-4: the message is about whichever comes first.
+    assert result == {"CANCELLED"} and 'location[2] in "' in message, message
+    assert snapshot(keyrig, ball) == keys and modifier.frame_step == 2.0
+
+
+@pytest.mark.parametrize("easing", ["BACK", "ELASTIC"])
+def test_pins_across_eased_segments_say_where_the_deviation_is_not_measured(keyrig, scene, run, easing) -> None:
+    ball = key_ball(keyrig)
+    for point in curves_of(keyrig, ball)[("location", 2)].keyframe_points:
+        point.interpolation = easing
+    pins = [{"name": "", "old": 1.0, "new": 1.0}, {"name": "", "old": 8.0, "new": 12.0}, {"name": "", "old": 20.0, "new": 22.0}]
+    result, message = run("retime_pins", pins=pins, scope="OBJECTS")
+    # Between pins the timing curve is a cubic, which bends time inside each of the 5 eased
+    # segments: Blender's easing only stretches linearly, and KeyRig cannot evaluate it to say by
+    # how much. The Bézier curve (location x) is still measured.
+    assert result == {"FINISHED"} and "(not measured on 5 segments eased by Back, Bounce, Elastic" in message, message
+    assert float(message.split("max deviation ")[1].split(" ")[0]) > 0

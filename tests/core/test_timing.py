@@ -805,3 +805,74 @@ def test_max_deviation_samples_only_where_a_retime_can_deviate() -> None:
         assert timing.max_deviation(before, after, time_map) == pytest.approx(brute, rel=1e-3, abs=1e-9)
     # The second set of pins sits on keys: every segment lies on one cubic of f, so it is exact.
     assert brute < 1e-9
+
+
+# --- easings and modifiers ----------------------------------------------------------------------
+
+
+def _eased(frames: np.ndarray, mode: int) -> interpolation.Keys:
+    keys = catmull_rom(frames, VALUES[: len(frames)])
+    keys.interpolation[:] = mode
+    return keys
+
+
+def test_easings_evaluate_cannot_compute_map_exactly_under_affine_maps_and_are_counted_otherwise():
+    back = 3  # Blender's BACK; evaluate() does not compute it
+    keys = _eased(FRAMES, back)
+    affine = timing.AffineMap(1.5, pivot=2.0)
+    assert timing.unmeasured_segments(keys, affine) == 0
+    assert timing.max_deviation(keys, timing.retime_keys(keys, affine), affine) <= 1e-12
+    # A pin between keys bends time inside the segments it falls in: those cannot be measured.
+    pins = timing.PinMap([(-3.0, -3.0), (5.0, 9.0), (30.0, 30.0)])
+    assert timing.unmeasured_segments(keys, pins) == len(FRAMES) - 1
+    # Pins inside the Bézier segment 2.5..7 and the eased one 8..15.5: the first is measured
+    # (a real, positive deviation), the second counted.
+    pins = timing.PinMap([(-3.0, -3.0), (5.0, 9.0), (10.0, 13.0), (30.0, 30.0)])
+    mixed = catmull_rom()
+    mixed.interpolation[4] = back
+    assert 0 < timing.max_deviation(mixed, timing.retime_keys(mixed, pins), pins) < np.inf
+    assert timing.unmeasured_segments(mixed, pins) == 1
+
+
+def test_stretched_lengths_follow_each_segment():
+    keys = catmull_rom()
+    after = timing.retime_keys(keys, timing.PinMap(PINS))
+    periods = np.full(len(FRAMES), 4.1)
+    stretched = timing.stretched_lengths(keys, after, periods)
+    # Math to illustrate: each period grows as its segment does; the last key has no segment.
+    np.testing.assert_allclose(stretched[:-1], 4.1 * np.diff(after.co[:, 0]) / np.diff(FRAMES))
+    assert stretched[-1] == 4.1
+    with pytest.raises(ValueError, match="lengths must be one per key"):
+        timing.stretched_lengths(keys, after, periods[:-1])
+
+
+def test_affine_fit_is_the_map_itself_when_affine_and_its_chord_otherwise():
+    from core import modifier_time
+
+    assert modifier_time.affine_fit(timing.AffineMap(2.0, pivot=3.0), FRAMES) == pytest.approx((2.0, -3.0))
+    pins = timing.PinMap(PINS)
+    slope, offset = modifier_time.affine_fit(pins, FRAMES)
+    ends = pins(FRAMES[[0, -1]])
+    np.testing.assert_allclose(slope * FRAMES[[0, -1]] + offset, ends)
+    # One key: the tangent line there.
+    slope, offset = modifier_time.affine_fit(pins, [12.0])
+    assert slope == pytest.approx(float(pins.derivative(12.0))) and slope * 12 + offset == pytest.approx(float(pins(12.0)))
+
+
+def test_generator_polynomials_in_new_time_are_the_old_ones_at_the_old_time():
+    from core import modifier_time
+
+    slope, offset = 1.5, -4.0
+    t = np.linspace(-10.0, 30.0, 9)
+    new_t = slope * t + offset
+    expanded = [0.5, -2.0, 0.25, 0.01]
+    moved = modifier_time.polynomial_in_new_time(expanded, slope, offset)
+    assert len(moved) == len(expanded)
+    np.testing.assert_allclose(np.polynomial.polynomial.polyval(new_t, moved),
+                               np.polynomial.polynomial.polyval(t, expanded), rtol=1e-12, atol=1e-12)
+    # Factorised as Blender stores it: Π (a_i·t + b_i).
+    pairs = [2.0, 1.0, -0.5, 3.0]
+    moved = modifier_time.factors_in_new_time(pairs, slope, offset).reshape(-1, 2)
+    before = np.prod([a * t + b for a, b in np.reshape(pairs, (-1, 2))], axis=0)
+    after = np.prod([a * new_t + b for a, b in moved], axis=0)
+    np.testing.assert_allclose(after, before, rtol=1e-12)
