@@ -257,16 +257,21 @@ def _tweak(ball) -> None:
     assert animation.use_tweak_mode
 
 
+def _shown_frames(keyrig, ball) -> list[float]:
+    """The scene frames where the tweaked strip shows the ball's z keys."""
+    animation = ball.animation_data
+    return [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+
+
 @pytest.mark.parametrize("strip_scale", [1.0, 2.0])
 def test_tweak_mode_pivots_are_scene_frames(keyrig, scene, run, strip_scale) -> None:
     ball = _nla_ball(keyrig, 101.0, strip_scale)
     _tweak(ball)
-    animation = ball.animation_data
-    shown = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    shown = _shown_frames(keyrig, ball)
     assert shown == pytest.approx([101.0, 101.0 + 10 * strip_scale, 101.0 + 20 * strip_scale])
     result, message = run("retime_scale", factor=2.0, pivot=101.0, scope="OBJECTS")
     assert result == {"FINISHED"}, message
-    after = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    after = _shown_frames(keyrig, ball)
     # Math to illustrate: scene frames 101 + 10s·k go to 101 + 2·10s·k: 101, 101 + 20s, 101 + 40s.
     assert after == pytest.approx([101.0, 101.0 + 20 * strip_scale, 101.0 + 40 * strip_scale], abs=1e-4)
 
@@ -280,8 +285,7 @@ def test_tweak_mode_selected_keys_in_the_graph_editor_pivot_in_scene_frames(keyr
     with bpy.context.temp_override(**graph_editor()):
         result, message = run("retime_scale", factor=2.0, pivot=121.0, scope="SELECTED_KEYS")
     assert result == {"FINISHED"}, message
-    animation = ball.animation_data
-    after = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    after = _shown_frames(keyrig, ball)
     # The unselected key stays at 101; 121 is the pivot; 141 goes to 121 + 2·20.
     assert after == pytest.approx([101.0, 121.0, 161.0], abs=1e-4)
 
@@ -291,8 +295,7 @@ def test_tweak_mode_snaps_to_whole_scene_frames(keyrig, scene, run) -> None:
     _tweak(ball)
     result, message = run("retime_scale", factor=1.3, pivot=100.0, subframes="SNAP", scope="OBJECTS")
     assert result == {"FINISHED"}, message
-    animation = ball.animation_data
-    shown = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    shown = _shown_frames(keyrig, ball)
     # Math to illustrate: the keys showed at 100.5, 115.5 and 130.5; ×1.3 about 100 puts them at
     # 100.65, 120.15 and 139.65, which snap to 101, 120 and 140 in the scene.
     assert shown == pytest.approx([101.0, 120.0, 140.0], abs=1e-4)
@@ -304,8 +307,7 @@ def test_tweak_mode_pins_are_scene_frames(keyrig, scene, run) -> None:
     pins = [{"name": "", "old": 101.0, "new": 101.0}, {"name": "", "old": 121.0, "new": 131.0},
             {"name": "", "old": 141.0, "new": 151.0}]
     assert run("retime_pins", pins=pins, scope="OBJECTS")[0] == {"FINISHED"}
-    animation = ball.animation_data
-    after = [animation.nla_tweak_strip_time_to_scene(frame) for frame in _key_frames(keyrig, ball, "location", 2)]
+    after = _shown_frames(keyrig, ball)
     assert after == pytest.approx([101.0, 131.0, 151.0], abs=1e-4)
 
 
