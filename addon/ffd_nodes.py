@@ -38,7 +38,6 @@ from math import comb
 
 import bpy
 
-from .core import ffd
 from .ffd_groups import TAG, cached
 
 #: The cage's attribute holding each control point's rest position.
