@@ -592,7 +592,7 @@ def test_item_15_an_action_shared_by_two_objects_changes_once(keyrig, scene, run
     assert result == {"FINISHED"} and message.startswith("Linear: 12 keys on 2 F-curves"), message
 
 
-@pytest.mark.skipif(not LAYERED, reason="Blender 4.2 has no action slots")
+@pytest.mark.skipif(not LAYERED, reason="action slots came with Blender 4.4")
 @pytest.mark.parametrize("operator, options", KEY_TOOLS.items(), ids=KEY_TOOLS.keys())
 def test_item_15_only_the_assigned_slot_of_a_shared_action_changes(keyrig, scene, run, operator, options) -> None:
     ball = key_ball(keyrig)
