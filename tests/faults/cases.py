@@ -1,0 +1,295 @@
+"""The fault-injection cases: (base scene, hostile features, operator, options), each with a
+stable id.
+
+Pure Python (no bpy), so the pytest process lists the cases and each case process rebuilds its
+scene from the same description. The bounded set (``make test``) holds every feature once and
+every hostile option value once; the full set (``KEYRIG_FAULTS=full``, ``make test-all``) adds
+every feature with every operator of its family and seeded random combinations of several
+features and hostile options, the same list on every run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+from dataclasses import asdict, dataclass, field
+
+NAN, INF = math.nan, math.inf
+
+# Features in the order they are built (later ones may need earlier ones: Edit Mode comes last).
+ANIM_FEATURES = (
+    "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "nan_value", "inf_value", "nan_handle",
+    "nan_frame", "huge_frames", "huge_values", "subframes", "duplicate_frames", "unsorted_keys",
+    "all_interpolations", "all_handle_types", "keyframe_types", "locked_curve", "muted_curve",
+    "hidden_curve", "locked_group", "muted_group", "driver", "fmodifier_cycles", "fmodifier_noise",
+    "fmodifier_stepped", "discrete_channels", "custom_property", "quaternion_channels", "shared_action",
+    "action_slots", "nla_strips", "nla_only", "nla_tweak", "unassigned_slot", "linked_action", "shared_mesh",
+    "linked_object", "override", "empty_object", "camera_object", "markers", "preview_range",
+    "frame_end_max", "reloaded_file", "edit_mode",
+)
+MESH_FEATURES = (
+    "nan_vertex", "huge_mesh_coordinates", "zero_scale", "shape_keys", "vertex_group", "shared_mesh",
+    "empty_object", "camera_object", "empty_mesh", "single_vertex", "flat_mesh", "linked_object", "override",
+    "reloaded_file", "edit_mode",
+)
+RIG_FEATURES = (
+    "second_ffd", "shape_keys", "vertex_group", "shared_mesh", "zero_scale", "cage_renamed",
+    "cage_extra_vertex", "cage_lost_vertices", "cage_nan", "cage_flattened", "cage_shape_keys",
+    "modifier_renamed", "node_group_renamed", "node_group_broken", "node_group_foreign",
+    "node_group_deleted", "cage_not_mesh", "cage_deleted", "nan_vertex", "rigged_mesh_cleared",
+    "empty_object", "cage_selected", "reloaded_file", "edit_mode", "cage_edit_mode",
+)
+PRESET_FEATURES = ("preset_deep", "preset_nan", "preset_huge", "preset_odd_files", "preset_wrong_family")
+
+# At most one feature of each group in a combination (they break the same thing differently).
+EXCLUSIVE = (
+    {"keys_0", "keys_1", "keys_2", "nan_value", "inf_value", "nan_frame", "huge_frames", "huge_values",
+     "subframes", "duplicate_frames", "unsorted_keys", "all_interpolations", "shot_at_1001"},
+    {"nla_strips", "nla_only", "nla_tweak", "linked_action", "unassigned_slot", "action_slots", "shared_action"},
+    {"linked_object", "override"},
+    {"edit_mode", "cage_edit_mode", "cage_selected"},
+    {"cage_deleted", "cage_not_mesh", "cage_renamed", "cage_extra_vertex", "cage_lost_vertices", "cage_nan",
+     "cage_flattened", "cage_shape_keys", "cage_edit_mode", "cage_selected"},
+    {"node_group_renamed", "node_group_broken", "node_group_foreign", "node_group_deleted"},
+    {"rigged_mesh_cleared", "nan_vertex", "second_ffd"},
+    set(PRESET_FEATURES),
+)
+# Features that need the 4.4+ slotted actions.
+LAYERED_ONLY = {"action_slots", "unassigned_slot"}
+
+_PINS = [(1.0, 1.0), (8.0, 12.0), (20.0, 22.0)]
+
+
+def pins(*pairs: tuple[float, float]) -> list[dict]:
+    return [{"name": f"pin {index}", "old": old, "new": new} for index, (old, new) in enumerate(pairs)]
+
+
+# Each operator: its base scene, its feature pool, and option sets (the first is the plain one).
+OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
+    "interpolate": ("anim", ANIM_FEATURES, [
+        {"mode": "CATMULL_ROM", "scope": "OBJECTS"},
+        {"mode": "NATURAL", "natural_end": "PERIODIC", "scope": "OBJECTS"},
+        {"mode": "NATURAL", "natural_end": "NOT_A_KNOT", "scope": "OBJECTS"},
+        {"mode": "BSPLINE", "scope": "OBJECTS"},
+        {"mode": "LINEAR", "scope": "OBJECTS"},
+        {"mode": "STEPPED", "step": "NEXT", "scope": "OBJECTS"},
+        {"mode": "STEPPED", "step": "EVERY", "step_every": 3, "scope": "OBJECTS"},
+        {"mode": "EASE", "ease_shape": "SINE", "scope": "OBJECTS"},
+        {"mode": "TANGENT", "tangent_type": "PLATEAU", "scope": "OBJECTS"},
+        {"mode": "MONOTONE", "scope": "OBJECTS"},
+        {"mode": "TCB", "tension": 1.0, "continuity": -1.0, "bias": 1.0, "scope": "OBJECTS"},
+        {"mode": "CATMULL_ROM", "tension": NAN, "scope": "OBJECTS"},
+        {"mode": "TCB", "continuity": INF, "bias": -INF, "scope": "OBJECTS"},
+        {"mode": "EASE", "strength": NAN, "scope": "OBJECTS"},
+        {"mode": "TANGENT", "tangent_type": "CUSTOM", "tangent_in": 1e38, "tangent_out": -1e38, "scope": "OBJECTS"},
+        {"mode": "TANGENT", "tangent_type": "CUSTOM", "tangent_unit": "ANGLE", "tangent_in": 90.0,
+         "tangent_out": NAN, "broken": True, "scope": "OBJECTS"},
+        {"mode": "CATMULL_ROM", "scope": "SELECTED_KEYS"},
+    ]),
+    "retime_scale": ("anim", ANIM_FEATURES, [
+        {"factor": 2.0, "pivot": 1.0, "scope": "OBJECTS"},
+        {"factor": 0.5, "pivot": 1001.0, "scope": "SCENE"},
+        {"factor": 2.0, "pivot": 1.0, "scope": "SCENE"},
+        {"factor": 0.3, "pivot": 0.0, "subframes": "SNAP", "scope": "SCENE"},
+        {"factor": 0.3, "pivot": 0.0, "subframes": "SNAP_KEEP_COLLIDING", "scope": "OBJECTS"},
+        {"factor": 0.0, "scope": "OBJECTS"},
+        {"factor": -1.0, "scope": "SCENE"},
+        {"factor": 1e9, "pivot": 1.0, "scope": "SCENE"},
+        {"factor": 1e-9, "pivot": 1.0, "scope": "OBJECTS"},
+        {"factor": NAN, "scope": "OBJECTS"},
+        {"factor": INF, "scope": "SCENE"},
+        {"factor": 2.0, "pivot": 1e7, "scope": "SCENE"},
+        {"factor": 2.0, "pivot": -1e7, "scope": "OBJECTS"},
+        {"factor": 2.0, "pivot": NAN, "scope": "OBJECTS"},
+        {"factor": 2.0, "pivot": 1.0, "scope": "SCENE", "exclude": "Ball, Nobody,,"},
+        {"factor": 2.0, "pivot": 1.0, "scope": "SELECTED_KEYS"},
+    ]),
+    "retime_fps": ("anim", ANIM_FEATURES, [
+        {"fps_from": 24.0, "fps_to": 30.0, "scope": "OBJECTS"},
+        {"fps_from": 24.0, "fps_to": 29.97, "scope": "SCENE"},
+        {"fps_from": 25.0, "fps_to": 24.0, "scope": "SCENE", "subframes": "SNAP"},
+        {"fps_from": 0.001, "fps_to": 24.0, "scope": "SCENE"},
+        {"fps_from": 24.0, "fps_to": 0.001, "scope": "OBJECTS"},
+        {"fps_from": 24.0, "fps_to": 0.0, "scope": "OBJECTS"},
+        {"fps_from": 24.0, "fps_to": 1e9, "scope": "SCENE"},
+        {"fps_from": NAN, "fps_to": 24.0, "scope": "OBJECTS"},
+        {"fps_from": 24.0, "fps_to": -30.0, "scope": "SCENE"},
+        {"fps_from": 24.0, "fps_to": INF, "scope": "OBJECTS"},
+    ]),
+    "retime_pins": ("anim", ANIM_FEATURES, [
+        {"pins": pins(*_PINS), "scope": "OBJECTS"},
+        {"pins": pins(*_PINS), "ease": 0.95, "scope": "SCENE"},
+        {"pins": pins((1.0, 1.0), (10.0, 8.0), (20.0, 6.0)), "scope": "OBJECTS"},
+        {"pins": pins((20.0, 22.0), (1.0, 1.0)), "scope": "OBJECTS"},
+        {"pins": pins((1.0, 1.0), (1.0, 5.0)), "scope": "SCENE"},
+        {"pins": pins((5.0, 9.0)), "scope": "OBJECTS"},
+        {"pins": [], "scope": "OBJECTS"},
+        {"pins": pins((1.0, 1.0), (NAN, 4.0)), "scope": "OBJECTS"},
+        {"pins": pins((-1e7, -1e7), (1e7, 1e7 + 5)), "scope": "SCENE"},
+        {"pins": pins((1.0, 1.0), (2.0, 1e7)), "scope": "OBJECTS"},
+    ]),
+    "ffd_add": ("mesh", MESH_FEATURES, [
+        {"divisions": (2, 2, 2)},
+        {"divisions": (0, 0, 0)},
+        {"divisions": (12, 1, 1), "basis": "BSPLINE"},
+        {"divisions": (64, 64, 64)},
+        {"divisions": (3, 3, 3), "basis": "LINEAR", "orientation": "WORLD", "outside": "EXTRAPOLATE"},
+        {"divisions": (2, 2, 2), "padding": 1e9},
+        {"divisions": (2, 2, 2), "padding": 1e-9},
+        {"divisions": (2, 2, 2), "padding": NAN},
+        {"divisions": (2, 2, 2), "vertex_group": "Missing"},
+        {"divisions": (2, 2, 2), "target": "Nobody"},
+        {"divisions": (2, 2, 2), "strength": NAN},
+    ]),
+    "ffd_reset": ("rigged", RIG_FEATURES, [{}, {"target": "Blob"}]),
+    "ffd_set_resolution": ("rigged", RIG_FEATURES, [
+        {"divisions": (3, 3, 3)},
+        {"divisions": (1, 1, 1)},
+        {"divisions": (0, 12, 0)},
+        {"divisions": (13, 13, 13)},
+        {"divisions": (64, 64, 64)},
+    ]),
+    "ffd_apply": ("rigged", RIG_FEATURES, [{}, {"target": "Blob"}]),
+    "ffd_bake_shape_key": ("rigged", RIG_FEATURES, [
+        {"name": "Bent"},
+        {"name": "Bent", "keep_modifier": True},
+        {"name": "   "},
+        {"name": "Basis"},
+        {"name": "x" * 300},
+    ]),
+    "ffd_remove": ("rigged", RIG_FEATURES, [{}, {"keep_cage": True}]),
+    "preset_apply": ("anim", PRESET_FEATURES, [
+        {"family": "interpolation", "name": "Hostile"},
+        {"family": "retime", "name": "Hostile"},
+        {"family": "ffd", "name": "Hostile"},
+        {"family": "retime", "name": "Nul"},
+        {"family": "ffd", "name": "Folder"},
+        {"family": "interpolation", "name": "Twice"},
+        {"family": "retime", "name": "Empty"},
+        {"family": "interpolation", "name": "x" * 5000},
+    ]),
+    "preset_add": ("anim", PRESET_FEATURES, [
+        {"family": "interpolation", "name": "Hostile", "tooltip": "overwrites a broken one"},
+        {"family": "ffd", "name": "Folder", "tooltip": ""},
+        {"family": "retime", "name": "New", "tooltip": "\x00\n\"'[values]\nfactor = 3"},
+        {"family": "retime", "name": "y" * 300, "tooltip": "long"},
+    ]),
+    "preset_remove": ("anim", PRESET_FEATURES, [
+        {"family": "interpolation", "name": "Hostile"},
+        {"family": "ffd", "name": "Folder"},
+        {"family": "retime", "name": "Never Saved"},
+    ]),
+    "preset_use": ("anim", PRESET_FEATURES, [
+        {"operator": "interpolate", "preset": "Hostile", "scope": "OBJECTS"},
+        {"operator": "retime_scale", "preset": "Hostile", "scope": "OBJECTS"},
+        {"operator": "retime_fps", "preset": "Hostile", "scope": "SCENE"},
+        {"operator": "retime_pins", "preset": "Hostile", "pins": pins(*_PINS), "scope": "OBJECTS"},
+        {"operator": "ffd_add", "preset": "Hostile", "target": "Ball"},
+        {"operator": "interpolate", "preset": "Twice", "scope": "OBJECTS"},
+    ]),
+    "retime_pin_add": ("anim", ("frame_end_max", "reloaded_file", "edit_mode"), [{}]),
+    "retime_pin_remove": ("anim", ("frame_end_max", "reloaded_file", "edit_mode"), [{}]),
+}
+
+FULL_SIZE = 260  # cases in the full set (measured cost, README: about 1.1 s each with 2 workers)
+SEED = 11  # the issue's number: change it and every random combination changes
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run: build ``base``, then each of ``features`` in order, then call ``operator`` with
+    ``options`` (``preset_use`` calls ``options["operator"]`` with the rest)."""
+
+    id: str
+    base: str
+    features: tuple[str, ...]
+    operator: str
+    options: dict = field(hash=False)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), allow_nan=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Case":
+        data = json.loads(text)
+        return cls(data["id"], data["base"], tuple(data["features"]), data["operator"], data["options"])
+
+
+def _label(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, str):
+        return repr(value[:12] + ("..." if len(value) > 12 else ""))
+    if isinstance(value, list):
+        return "[" + ";".join(f"{pin['old']:g}>{pin['new']:g}" for pin in value) + "]"
+    return str(value).replace(" ", "")
+
+
+def make(operator: str, features, options: dict) -> Case:
+    base, pool, _ = OPERATORS[operator]
+    order = {name: index for index, name in enumerate(pool)}
+    ordered = tuple(sorted(features, key=order.__getitem__))
+    text = ",".join(f"{key}={_label(value)}" for key, value in options.items())
+    return Case(f"{operator}[{'+'.join(ordered) or 'plain'}]({text})", base, ordered, operator, options)
+
+
+def _compatible(features) -> bool:
+    return all(len(group.intersection(features)) <= 1 for group in EXCLUSIVE)
+
+
+def _pool(operator: str, layered: bool) -> tuple[str, ...]:
+    return tuple(name for name in OPERATORS[operator][1] if layered or name not in LAYERED_ONLY)
+
+
+def bounded(layered: bool) -> list[Case]:
+    """Every option set of every operator on its plain scene, and every feature once, with the
+    operators of its family taking turns (each one's plain options)."""
+    cases = []
+    for operator, (_, _, option_sets) in OPERATORS.items():
+        cases += [make(operator, (), options) for options in option_sets]
+    turn = 0
+    for family in (("interpolate", "retime_scale", "retime_fps", "retime_pins"),
+                   ("ffd_add",), ("ffd_reset", "ffd_set_resolution", "ffd_apply", "ffd_bake_shape_key", "ffd_remove"),
+                   ("preset_use",)):
+        for feature in _pool(family[0], layered):
+            operator = family[turn % len(family)]
+            turn += 1
+            options = OPERATORS[operator][2][turn % len(OPERATORS[operator][2])] if operator == "preset_use" \
+                else OPERATORS[operator][2][0]
+            cases.append(make(operator, (feature,), options))
+    return _unique(cases)
+
+
+def full(layered: bool) -> list[Case]:
+    """The bounded set, every feature with every operator of its family, then seeded random
+    combinations of two or three features with any option set, up to FULL_SIZE cases."""
+    cases = bounded(layered)
+    for operator, (_, _, option_sets) in OPERATORS.items():
+        cases += [make(operator, (feature,), option_sets[0]) for feature in _pool(operator, layered)]
+    cases = _unique(cases)
+    generator = random.Random(SEED)
+    operators = sorted(OPERATORS)
+    seen = {case.id for case in cases}
+    attempts = 0
+    while len(cases) < FULL_SIZE and attempts < 100 * FULL_SIZE:
+        attempts += 1
+        operator = generator.choice(operators)
+        # Drawn from the whole pool on every Blender, so a case has the same id everywhere; the
+        # few that need slots are then left out where there are none.
+        pool = OPERATORS[operator][1]
+        features = generator.sample(pool, min(len(pool), generator.choice((2, 2, 3))))
+        case = make(operator, features, generator.choice(OPERATORS[operator][2]))
+        if case.id in seen or not _compatible(features):
+            continue
+        seen.add(case.id)
+        if layered or not LAYERED_ONLY.intersection(features):
+            cases.append(case)
+    return cases
+
+
+def _unique(cases: list[Case]) -> list[Case]:
+    seen: dict[str, Case] = {}
+    for case in cases:
+        seen.setdefault(case.id, case)
+    return list(seen.values())
