@@ -2,7 +2,8 @@
 #
 #   make demo       venv + build + the demo job (writes out/)
 #   make test       the whole suite on the newest Blender the machine's python3 supports
-#   make test-all   the suite on every supported Blender (4.2 LTS, 4.5 LTS, 5.0, 5.2 LTS, 5.3)
+#   make test-all   the suite on every supported Blender (4.2 LTS, 4.5 LTS, 5.0, 5.2 LTS, 5.3), with
+#                   the full fault-injection set (tests/faults/) instead of its bounded one
 #   make build      dist/keyrig-<version>.zip, built and validated by Blender's own tool
 #   make bench      the benchmarks, printing ratios measured in one process
 #   make test-blender  the suite inside a real Blender binary (Debian 13's 4.3.2), then its GUI's
@@ -71,7 +72,7 @@ test-all: $(foreach blender,$(BLENDERS),$(VENV_ROOT)/bpy-$(blender)/.installed)
 	for blender in $(BLENDERS); do \
 	  echo "=== bpy $$blender"; \
 	  start=$$(date +%s); \
-	  if $(VENV_ROOT)/bpy-$$blender/bin/python -m pytest $(PYTEST_ARGS); then result=passed; \
+	  if KEYRIG_FAULTS=full $(VENV_ROOT)/bpy-$$blender/bin/python -m pytest $(PYTEST_ARGS); then result=passed; \
 	  else result=FAILED; failed="$$failed $$blender"; fi; \
 	  echo "=== bpy $$blender: $$result in $$(( $$(date +%s) - start )) s"; \
 	done; \

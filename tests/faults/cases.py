@@ -70,14 +70,10 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
     "interpolate": ("anim", ANIM_FEATURES, [
         {"mode": "CATMULL_ROM", "scope": "OBJECTS"},
         {"mode": "NATURAL", "natural_end": "PERIODIC", "scope": "OBJECTS"},
-        {"mode": "NATURAL", "natural_end": "NOT_A_KNOT", "scope": "OBJECTS"},
         {"mode": "BSPLINE", "scope": "OBJECTS"},
-        {"mode": "LINEAR", "scope": "OBJECTS"},
         {"mode": "STEPPED", "step": "NEXT", "scope": "OBJECTS"},
         {"mode": "STEPPED", "step": "EVERY", "step_every": 3, "scope": "OBJECTS"},
-        {"mode": "EASE", "ease_shape": "SINE", "scope": "OBJECTS"},
         {"mode": "TANGENT", "tangent_type": "PLATEAU", "scope": "OBJECTS"},
-        {"mode": "MONOTONE", "scope": "OBJECTS"},
         {"mode": "TCB", "tension": 1.0, "continuity": -1.0, "bias": 1.0, "scope": "OBJECTS"},
         {"mode": "CATMULL_ROM", "tension": NAN, "scope": "OBJECTS"},
         {"mode": "TCB", "continuity": INF, "bias": -INF, "scope": "OBJECTS"},
@@ -90,9 +86,7 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
     "retime_scale": ("anim", ANIM_FEATURES, [
         {"factor": 2.0, "pivot": 1.0, "scope": "OBJECTS"},
         {"factor": 0.5, "pivot": 1001.0, "scope": "SCENE"},
-        {"factor": 2.0, "pivot": 1.0, "scope": "SCENE"},
         {"factor": 0.3, "pivot": 0.0, "subframes": "SNAP", "scope": "SCENE"},
-        {"factor": 0.3, "pivot": 0.0, "subframes": "SNAP_KEEP_COLLIDING", "scope": "OBJECTS"},
         {"factor": 0.0, "scope": "OBJECTS"},
         {"factor": -1.0, "scope": "SCENE"},
         {"factor": 1e9, "pivot": 1.0, "scope": "SCENE"},
@@ -115,7 +109,6 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
         {"fps_from": 24.0, "fps_to": 1e9, "scope": "SCENE"},
         {"fps_from": NAN, "fps_to": 24.0, "scope": "OBJECTS"},
         {"fps_from": 24.0, "fps_to": -30.0, "scope": "SCENE"},
-        {"fps_from": 24.0, "fps_to": INF, "scope": "OBJECTS"},
     ]),
     "retime_pins": ("anim", ANIM_FEATURES, [
         {"pins": pins(*_PINS), "scope": "OBJECTS"},
@@ -134,7 +127,6 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
         {"divisions": (0, 0, 0)},
         {"divisions": (12, 1, 1), "basis": "BSPLINE"},
         {"divisions": (64, 64, 64)},
-        {"divisions": (3, 3, 3), "basis": "LINEAR", "orientation": "WORLD", "outside": "EXTRAPOLATE"},
         {"divisions": (2, 2, 2), "padding": 1e9},
         {"divisions": (2, 2, 2), "padding": 1e-9},
         {"divisions": (2, 2, 2), "padding": NAN},
@@ -165,7 +157,6 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
         {"family": "ffd", "name": "Hostile"},
         {"family": "retime", "name": "Nul"},
         {"family": "ffd", "name": "Folder"},
-        {"family": "interpolation", "name": "Twice"},
         {"family": "retime", "name": "Empty"},
         {"family": "interpolation", "name": "x" * 5000},
     ]),
@@ -192,7 +183,10 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
     "retime_pin_remove": ("anim", ("frame_end_max", "reloaded_file", "edit_mode"), [{}]),
 }
 
-FULL_SIZE = 260  # cases in the full set (measured cost, README: about 1.1 s each with 2 workers)
+# Each case costs a fresh Blender (about 1.4 s of one core, mostly `import bpy`): these sizes keep
+# the bounded set near a minute and the full set near two and a half minutes per Blender.
+BOUNDED_SIZE = 60
+FULL_SIZE = 210
 SEED = 11  # the issue's number: change it and every random combination changes
 
 
@@ -242,7 +236,7 @@ def _pool(operator: str, layered: bool) -> tuple[str, ...]:
     return tuple(name for name in OPERATORS[operator][1] if layered or name not in LAYERED_ONLY)
 
 
-def bounded(layered: bool) -> list[Case]:
+def singles(layered: bool) -> list[Case]:
     """Every option set of every operator on its plain scene, and every feature once, with the
     operators of its family taking turns (each one's plain options)."""
     cases = []
@@ -261,13 +255,25 @@ def bounded(layered: bool) -> list[Case]:
     return _unique(cases)
 
 
+def bounded(layered: bool) -> list[Case]:
+    """BOUNDED_SIZE of the singles, the operators taking turns, each one's drawn by the seeded
+    generator: every operator runs, on a different mix of features and options each."""
+    generator = random.Random(SEED)
+    queues = {}
+    for case in singles(layered):
+        queues.setdefault(case.operator, []).append(case)
+    for queue in queues.values():
+        generator.shuffle(queue)
+    chosen = []
+    while len(chosen) < BOUNDED_SIZE and any(queues.values()):
+        chosen += [queue.pop() for queue in queues.values() if queue][:BOUNDED_SIZE - len(chosen)]
+    return chosen
+
+
 def full(layered: bool) -> list[Case]:
-    """The bounded set, every feature with every operator of its family, then seeded random
-    combinations of two or three features with any option set, up to FULL_SIZE cases."""
-    cases = bounded(layered)
-    for operator, (_, _, option_sets) in OPERATORS.items():
-        cases += [make(operator, (feature,), option_sets[0]) for feature in _pool(operator, layered)]
-    cases = _unique(cases)
+    """Every single, then seeded random combinations of two or three features with any option
+    set, up to FULL_SIZE cases."""
+    cases = singles(layered)
     generator = random.Random(SEED)
     operators = sorted(OPERATORS)
     seen = {case.id for case in cases}

@@ -185,7 +185,8 @@ def _close(actual, expected, frames: bool = True) -> bool:
         return False
     # Float32 storage: a few units in the last place of the frame, and never less than 1e-4 frame.
     tolerance = 4 * np.abs(expected) * np.finfo(np.float32).eps + 1e-4 if frames else 1e-4
-    return bool(np.all((np.abs(actual - expected) <= tolerance) | (np.isnan(actual) & np.isnan(expected))))
+    return bool(np.all((actual == expected) | (np.abs(actual - expected) <= tolerance)
+                       | (np.isnan(actual) & np.isnan(expected))))
 
 
 def _first_diff(actual, expected) -> str:
@@ -224,7 +225,7 @@ def _retime_findings(work: Plan, before: dict, after: dict) -> list[str]:
     else:
         pins = sorted((_f32(pin["old"]), _f32(pin["new"])) for pin in options.get("pins", []))
         olds, news = [old for old, _ in pins], [new for _, new in pins]
-        if len(pins) < 2 or not all(math.isfinite(value) for value in olds + news) or any(
+        if not pins or not all(math.isfinite(value) for value in olds + news) or any(
                 b <= a for a, b in zip(olds, olds[1:])) or any(b <= a for a, b in zip(news, news[1:])):
             invalid = f"pins {[(pin['old'], pin['new']) for pin in options.get('pins', [])]}"
         elif [(pin["old"], pin["new"]) for pin in options["pins"]] != [(pin["old"], pin["new"]) for pin in sorted(
@@ -304,7 +305,7 @@ def _ffd_findings(work: Plan, before: dict, after: dict) -> list[str]:
         tolerance = 1e-5 * size
 
         def near(a, b):
-            return a.shape == b.shape and bool(np.all((np.abs(a - b) <= tolerance) | (np.isnan(a) & np.isnan(b))))
+            return a.shape == b.shape and bool(np.all((a == b) | (np.abs(a - b) <= tolerance) | (np.isnan(a) & np.isnan(b))))
         plain = not new["others"] and not new["shape_keys"]
         if work.operator == "ffd_add" and new["ffds"] > old["ffds"] and not near(new["evaluated"], old["evaluated"]):
             found.append(f"'{name}': a new FFD moved the mesh ({_first_diff(new['evaluated'], old['evaluated'])})")
