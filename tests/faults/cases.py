@@ -19,7 +19,7 @@ NAN, INF = math.nan, math.inf
 
 # Features in the order they are built (later ones may need earlier ones: Edit Mode comes last).
 ANIM_FEATURES = (
-    "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "nan_value", "inf_value", "nan_handle",
+    "saved_by_blender_4_2", "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "nan_value", "inf_value", "nan_handle",
     "nan_frame", "huge_frames", "huge_values", "subframes", "duplicate_frames", "unsorted_keys",
     "all_interpolations", "all_handle_types", "keyframe_types", "locked_curve", "muted_curve",
     "hidden_curve", "locked_group", "muted_group", "driver", "fmodifier_cycles", "fmodifier_noise",
@@ -29,12 +29,12 @@ ANIM_FEATURES = (
     "frame_end_max", "reloaded_file", "edit_mode",
 )
 MESH_FEATURES = (
-    "nan_vertex", "huge_mesh_coordinates", "zero_scale", "shape_keys", "vertex_group", "shared_mesh",
+    "saved_by_blender_4_2", "nan_vertex", "huge_mesh_coordinates", "zero_scale", "shape_keys", "vertex_group", "shared_mesh",
     "empty_object", "camera_object", "empty_mesh", "single_vertex", "flat_mesh", "linked_object", "override",
     "reloaded_file", "edit_mode",
 )
 RIG_FEATURES = (
-    "second_ffd", "shape_keys", "vertex_group", "shared_mesh", "zero_scale", "cage_renamed",
+    "saved_by_blender_4_2", "second_ffd", "shape_keys", "vertex_group", "shared_mesh", "zero_scale", "cage_renamed",
     "cage_extra_vertex", "cage_lost_vertices", "cage_nan", "cage_flattened", "cage_shape_keys",
     "modifier_renamed", "node_group_renamed", "node_group_broken", "node_group_foreign",
     "node_group_deleted", "cage_not_mesh", "cage_deleted", "nan_vertex", "rigged_mesh_cleared",

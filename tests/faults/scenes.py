@@ -644,6 +644,17 @@ def frame_end_max(work: Path) -> None:
     scene.frame_current = 1048574
 
 
+OLD_FILE = Path(__file__).resolve().parent / "data" / "saved-by-4.2.blend"
+
+
+def saved_by_blender_4_2(work: Path) -> None:
+    """The base scene as Blender 4.2 saved it (make_old_file.py), opened here: the keyed Ball
+    with an NLA strip and the Blob under a KeyRig FFD, selected as the base scene selected them."""
+    selected = [obj.name for obj in bpy.context.selected_objects]
+    bpy.ops.wm.open_mainfile(filepath=str(OLD_FILE), load_ui=False)
+    _select_only(*(bpy.data.objects[name] for name in selected))
+
+
 def reloaded_file(work: Path) -> None:
     """Saved and opened again, as KeyRig meets a file a user opens."""
     path = work / "reloaded.blend"
@@ -709,7 +720,7 @@ FEATURES: dict[str, Callable[[Path], None]] = {
         vertex_group, cage_deleted, cage_renamed, cage_not_mesh, cage_extra_vertex, cage_lost_vertices,
         cage_nan, cage_flattened, cage_shape_keys, cage_edit_mode, node_group_renamed, node_group_deleted,
         node_group_broken, node_group_foreign, modifier_renamed, second_ffd, cage_selected,
-        rigged_mesh_cleared, markers, preview_range, shot_at_1001, frame_end_max, reloaded_file,
+        rigged_mesh_cleared, markers, preview_range, shot_at_1001, frame_end_max, saved_by_blender_4_2, reloaded_file,
         preset_deep, preset_nan, preset_huge, preset_odd_files, preset_wrong_family,
     )
 }
