@@ -19,7 +19,8 @@ NAN, INF = math.nan, math.inf
 
 # Features in the order they are built (later ones may need earlier ones: Edit Mode comes last).
 ANIM_FEATURES = (
-    "saved_by_blender_4_2", "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "nan_value", "inf_value", "nan_handle",
+    "saved_by_blender_4_2", "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "nan_value", "inf_value",
+    "nan_handle",
     "nan_frame", "huge_frames", "huge_values", "subframes", "duplicate_frames", "unsorted_keys",
     "all_interpolations", "all_handle_types", "keyframe_types", "locked_curve", "muted_curve",
     "hidden_curve", "locked_group", "muted_group", "driver", "fmodifier_cycles", "fmodifier_noise",
@@ -29,16 +30,17 @@ ANIM_FEATURES = (
     "frame_end_max", "reloaded_file", "edit_mode",
 )
 MESH_FEATURES = (
-    "saved_by_blender_4_2", "nan_vertex", "huge_mesh_coordinates", "zero_scale", "shape_keys", "vertex_group", "shared_mesh",
+    "saved_by_blender_4_2", "nan_vertex", "huge_mesh_coordinates", "zero_scale", "shape_keys", "vertex_group",
+    "shared_mesh",
     "empty_object", "camera_object", "empty_mesh", "single_vertex", "flat_mesh", "linked_object", "override",
     "reloaded_file", "edit_mode",
 )
 RIG_FEATURES = (
     "saved_by_blender_4_2", "second_ffd", "shape_keys", "vertex_group", "shared_mesh", "zero_scale", "cage_renamed",
     "cage_extra_vertex", "cage_lost_vertices", "cage_nan", "cage_flattened", "cage_shape_keys",
-    "modifier_renamed", "node_group_renamed", "node_group_broken", "node_group_foreign",
-    "node_group_deleted", "cage_not_mesh", "cage_deleted", "nan_vertex", "rigged_mesh_cleared",
-    "empty_object", "cage_selected", "reloaded_file", "edit_mode", "cage_edit_mode",
+    "cage_selected", "cage_not_mesh", "cage_deleted", "modifier_renamed", "node_group_renamed",
+    "node_group_broken", "node_group_foreign", "node_group_deleted", "nan_vertex", "rigged_mesh_cleared",
+    "empty_object", "reloaded_file", "edit_mode", "cage_edit_mode",
 )
 PRESET_FEATURES = ("preset_deep", "preset_nan", "preset_huge", "preset_odd_files", "preset_wrong_family")
 
@@ -256,18 +258,13 @@ def singles(layered: bool) -> list[Case]:
 
 
 def bounded(layered: bool) -> list[Case]:
-    """BOUNDED_SIZE of the singles, the operators taking turns, each one's drawn by the seeded
-    generator: every operator runs, on a different mix of features and options each."""
+    """BOUNDED_SIZE of the singles, drawn by the seeded generator: one for each operator, the rest
+    from all of them alike (so the operators with more features and options get more cases)."""
     generator = random.Random(SEED)
-    queues = {}
-    for case in singles(layered):
-        queues.setdefault(case.operator, []).append(case)
-    for queue in queues.values():
-        generator.shuffle(queue)
-    chosen = []
-    while len(chosen) < BOUNDED_SIZE and any(queues.values()):
-        chosen += [queue.pop() for queue in queues.values() if queue][:BOUNDED_SIZE - len(chosen)]
-    return chosen
+    everything = singles(layered)
+    chosen = [generator.choice([case for case in everything if case.operator == operator]) for operator in OPERATORS]
+    rest = [case for case in everything if case not in chosen]
+    return chosen + generator.sample(rest, BOUNDED_SIZE - len(chosen))
 
 
 def full(layered: bool) -> list[Case]:

@@ -80,7 +80,8 @@ def plan(case: Case) -> Plan:
     result = Plan(operator, options)
     for obj in bpy.data.objects:
         if obj.animation_data is not None:
-            result.frozen.update(f"object[{obj.name}].driver{index}" for index in range(len(obj.animation_data.drivers)))
+            drivers = range(len(obj.animation_data.drivers))
+            result.frozen.update(f"object[{obj.name}].driver{index}" for index in drivers)
     preset_given = case.operator == "preset_use"
     if operator in RETIMES | {"interpolate"} and not preset_given:
         scope = options.get("scope", "AUTO")
@@ -148,8 +149,9 @@ def state(work: Plan) -> dict:
     strips = {}
     for obj_name, track, index in work.strips:
         animation = bpy.data.objects[obj_name].animation_data
-        if animation is not None and track < len(animation.nla_tracks) and index < len(animation.nla_tracks[track].strips):
-            strip = animation.nla_tracks[track].strips[index]
+        tracks = animation.nla_tracks if animation is not None else ()
+        if track < len(tracks) and index < len(tracks[track].strips):
+            strip = tracks[track].strips[index]
             strips[f"{obj_name}/{track}/{strip.name}"] = (strip.frame_start, strip.frame_end)
     meshes = {}
     if work.operator in FFD_OPERATORS:
@@ -305,13 +307,14 @@ def _ffd_findings(work: Plan, before: dict, after: dict) -> list[str]:
         tolerance = 1e-5 * size
 
         def near(a, b):
-            return a.shape == b.shape and bool(np.all((a == b) | (np.abs(a - b) <= tolerance) | (np.isnan(a) & np.isnan(b))))
+            return a.shape == b.shape and bool(np.all(
+                (a == b) | (np.abs(a - b) <= tolerance) | (np.isnan(a) & np.isnan(b))))
         plain = not new["others"] and not new["shape_keys"]
         if work.operator == "ffd_add" and new["ffds"] > old["ffds"] and not near(new["evaluated"], old["evaluated"]):
             found.append(f"'{name}': a new FFD moved the mesh ({_first_diff(new['evaluated'], old['evaluated'])})")
         if work.operator == "ffd_reset" and new["ffds"] and plain and not near(new["evaluated"], new["original"]):
             found.append(f"'{name}': after Reset Cage the mesh is not at rest")
-        if work.operator in {"ffd_apply", "ffd_remove"} and new["ffds"] < old["ffds"] and plain:
+        if work.operator in {"ffd_apply", "ffd_remove"} and old["ffds"] == 1 and not new["ffds"] and plain:
             wanted = old["evaluated"] if work.operator == "ffd_apply" else old["original"]
             if not near(new["original"], wanted):
                 found.append(f"'{name}': {work.operator} left the mesh at {_first_diff(new['original'], wanted)}")
@@ -348,7 +351,8 @@ def findings(case: Case, work: Plan, outcome: dict, before: dict, after: dict, s
     old_counts, new_counts = snapshot.key_counts(before), snapshot.key_counts(after)
     lost = [key for key, count in old_counts.items() if key not in work.cages and new_counts.get(key, 0) < count]
     if lost:
-        found.append(f"lost keys or vertices: {', '.join(f'{key} {old_counts[key]} -> {new_counts.get(key)}' for key in lost[:4])}")
+        losses = (f"{key} {old_counts[key]} -> {new_counts.get(key)}" for key in lost[:4])
+        found.append(f"lost keys or vertices: {', '.join(losses)}")
     frozen = [key for key in changed if any(key == label or key.startswith(label + ".") for label in work.frozen)]
     if frozen:
         found.append(f"changed data it must leave alone: {', '.join(frozen[:4])}")

@@ -11,6 +11,7 @@ import sys
 import bpy
 
 if __name__ == "__main__":
-    result = bpy.ops.extensions.package_install_files(filepath=sys.argv[1], repo="user_default", enable_on_install=False)
+    result = bpy.ops.extensions.package_install_files(filepath=sys.argv[1], repo="user_default",
+                                                      enable_on_install=False)
     if result != {"FINISHED"}:
         raise SystemExit(f"installing {sys.argv[1]} returned {result}")

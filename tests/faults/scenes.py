@@ -46,7 +46,8 @@ def mesh_object(name: str, points: np.ndarray) -> bpy.types.Object:
     mesh.vertices.foreach_set("co", np.asarray(points, dtype=np.float32).ravel())
     if len(points) >= 3:
         mesh.edges.add(len(points) - 1)
-        mesh.edges.foreach_set("vertices", np.column_stack((np.arange(len(points) - 1), np.arange(1, len(points)))).ravel())
+        chain = np.column_stack((np.arange(len(points) - 1), np.arange(1, len(points))))
+        mesh.edges.foreach_set("vertices", chain.ravel())
     mesh.update()
     return _link(bpy.data.objects.new(name, mesh))
 
@@ -134,8 +135,8 @@ def _curve(path: str = "location", index: int = 2) -> bpy.types.FCurve:
 
 
 def _cage() -> bpy.types.Object:
-    modifier = bpy.data.objects[MESH_NAME].modifiers[0]
-    return next(modifier[key] for key in modifier.keys() if isinstance(modifier[key], bpy.types.Object))
+    """The Blob's (first) cage: KeyRig parents each cage to its target."""
+    return next(child for child in bpy.data.objects[MESH_NAME].children if child.type == "MESH")
 
 
 # Key data ---------------------------------------------------------------------------------------
@@ -450,9 +451,8 @@ def override(work: Path) -> None:
 # Modes and objects ------------------------------------------------------------------------------
 
 def edit_mode(work: Path) -> None:
-    active = bpy.context.view_layer.objects.active
-    if active is None or active.type != "MESH":
-        raise RuntimeError("edit_mode needs an active mesh")
+    """The base scene's mesh (the Blob, or the Ball) active and in Edit Mode."""
+    bpy.context.view_layer.objects.active = bpy.data.objects.get(MESH_NAME) or _ball()
     bpy.ops.object.mode_set(mode="EDIT")
 
 

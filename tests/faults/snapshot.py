@@ -63,7 +63,8 @@ def _fcurve(out: dict[str, bytes], prefix: str, fcurve: bpy.types.FCurve) -> Non
     out[f"{prefix}.flags"] = _text(*(getattr(fcurve, name) for name in _FCURVE_FLAGS),
                                    fcurve.group.name if fcurve.group else None,
                                    (fcurve.group.lock, fcurve.group.mute) if fcurve.group else None)
-    out[f"{prefix}.modifiers"] = _text(*((modifier.type, modifier.mute, modifier.active) for modifier in fcurve.modifiers))
+    out[f"{prefix}.modifiers"] = _text(*((modifier.type, modifier.mute, modifier.active)
+                                         for modifier in fcurve.modifiers))
 
 
 def _animation(out: dict[str, bytes], prefix: str, owner: bpy.types.ID) -> None:
@@ -94,7 +95,8 @@ def _mesh(out: dict[str, bytes], prefix: str, mesh: bpy.types.Mesh) -> None:
                 "QUATERNION": 4, "FLOAT4X4": 16}.get(attribute.data_type, 1)
         key = {"FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color", "BYTE_COLOR": "color", "FLOAT2": "vector",
                "INT32_2D": "value", "QUATERNION": "value", "FLOAT4X4": "value"}.get(attribute.data_type, "value")
-        dtype = {"BOOLEAN": bool, "INT": np.int32, "INT8": np.int8, "INT32_2D": np.int32}.get(attribute.data_type, np.float32)
+        dtype = {"BOOLEAN": bool, "INT": np.int32, "INT8": np.int8,
+                 "INT32_2D": np.int32}.get(attribute.data_type, np.float32)
         buffer = np.empty(len(attribute.data) * size, dtype=dtype)
         attribute.data.foreach_get(key, buffer)
         name = "position" if attribute.name == "position" else f"attribute[{attribute.name}]"

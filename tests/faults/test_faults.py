@@ -96,7 +96,8 @@ def _text(data) -> str:
 def runner(request: pytest.FixtureRequest, installed_user_folder: Path, tmp_path_factory: pytest.TempPathFactory):
     wanted_ids = {item.callspec.params["case"].id for item in request.session.items
                   if getattr(item, "callspec", None) and isinstance(item.callspec.params.get("case"), cases.Case)}
-    runner = Runner(installed_user_folder, tmp_path_factory.mktemp("faults"), [case for case in CASES if case.id in wanted_ids])
+    wanted = [case for case in CASES if case.id in wanted_ids]
+    runner = Runner(installed_user_folder, tmp_path_factory.mktemp("faults"), wanted)
     yield runner
     runner.pool.shutdown(cancel_futures=True)
 
