@@ -57,6 +57,22 @@ EXCLUSIVE = (
     {"rigged_mesh_cleared", "nan_vertex", "second_ffd"},
     set(PRESET_FEATURES),
 )
+# Features that leave the base scene's plain request valid: with nothing but these, the plain
+# option set (each operator's first) must finish, so a refusal there is a finding too.
+BENIGN = {
+    "anim": {"saved_by_blender_4_2", "shot_at_1001", "keys_0", "keys_1", "keys_2", "keys_100k", "huge_values",
+             "subframes", "all_interpolations", "all_handle_types", "keyframe_types", "locked_curve",
+             "muted_curve", "hidden_curve", "muted_group", "driver", "fmodifier_cycles", "fmodifier_noise",
+             "fmodifier_stepped", "discrete_channels", "custom_property", "quaternion_channels", "shared_action",
+             "action_slots", "nla_strips", "nla_tweak", "shared_mesh", "empty_object", "camera_object", "markers",
+             "preview_range", "reloaded_file", "edit_mode"},
+    "mesh": {"saved_by_blender_4_2", "shape_keys", "vertex_group", "shared_mesh", "empty_object", "camera_object",
+             "single_vertex", "flat_mesh", "reloaded_file"},
+    "rigged": {"saved_by_blender_4_2", "second_ffd", "vertex_group", "shared_mesh", "cage_renamed",
+               "modifier_renamed", "node_group_renamed", "cage_selected", "empty_object", "reloaded_file"},
+}
+# Requests that may be refused however benign the scene: there is nothing of theirs to work on.
+MAY_REFUSE = {"preset_apply", "preset_add", "preset_remove", "preset_use", "retime_pin_remove"}
 # Features that need the 4.4+ slotted actions.
 LAYERED_ONLY = {"action_slots", "unassigned_slot"}
 
@@ -210,6 +226,13 @@ class Case:
     def from_json(cls, text: str) -> "Case":
         data = json.loads(text)
         return cls(data["id"], data["base"], tuple(data["features"]), data["operator"], data["options"])
+
+
+def must_finish(case: Case) -> bool:
+    """True if the case is its operator's plain request on a scene with only benign features."""
+    base, _, option_sets = OPERATORS[case.operator]
+    return (case.operator not in MAY_REFUSE and case.options == option_sets[0]
+            and set(case.features) <= BENIGN.get(base, set()))
 
 
 def _label(value) -> str:

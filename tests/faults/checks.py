@@ -7,7 +7,8 @@ live values those checks compare (key frames in scene time, markers, ranges, NLA
 positions, original and evaluated); ``findings`` lists every broken promise in one line each:
 
 - no traceback, from the operator or printed on stderr;
-- a refusal carries a message and leaves the snapshot byte for byte unchanged;
+- a refusal carries a message and leaves the snapshot byte for byte unchanged, and an operator's
+  plain request on a scene with only benign features (``cases.must_finish``) is not refused;
 - a finished run writes no new NaN or infinity, loses no key and no vertex (but a cage it removes);
 - the result is right where that is cheap to know (retime maps, kept frames, FFD identities).
 """
@@ -21,7 +22,7 @@ import bpy
 import numpy as np
 
 import snapshot
-from cases import Case
+from cases import Case, must_finish
 
 RETIMES = {"retime_scale", "retime_fps", "retime_pins"}
 FFD_OPERATORS = {"ffd_add", "ffd_reset", "ffd_set_resolution", "ffd_apply", "ffd_bake_shape_key", "ffd_remove"}
@@ -335,6 +336,8 @@ def findings(case: Case, work: Plan, outcome: dict, before: dict, after: dict, s
     if not result <= {"FINISHED", "CANCELLED"} or len(result) != 1:
         found.append(f"result {sorted(result)}")
     changed = snapshot.changes(before, after)
+    if "FINISHED" not in result and must_finish(case):
+        found.append(f"refused a valid request: {(outcome['reports'] or ['no message'])[-1]}")
     if "FINISHED" not in result:
         if changed:
             found.append(f"refused but changed {len(changed)} data paths: {', '.join(changed[:4])}")
