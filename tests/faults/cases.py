@@ -257,10 +257,6 @@ def _compatible(features) -> bool:
     return all(len(group.intersection(features)) <= 1 for group in EXCLUSIVE)
 
 
-def _pool(operator: str, layered: bool) -> tuple[str, ...]:
-    return tuple(name for name in OPERATORS[operator][1] if layered or name not in LAYERED_ONLY)
-
-
 def singles(layered: bool) -> list[Case]:
     """Every option set of every operator on its plain scene, and every feature once, with the
     operators of its family taking turns (each one's plain options)."""
@@ -271,12 +267,14 @@ def singles(layered: bool) -> list[Case]:
     for family in (("interpolate", "retime_scale", "retime_fps", "retime_pins"),
                    ("ffd_add",), ("ffd_reset", "ffd_set_resolution", "ffd_apply", "ffd_bake_shape_key", "ffd_remove"),
                    ("preset_use",)):
-        for feature in _pool(family[0], layered):
+        # Turns taken over the whole pool, so a feature meets the same operator on every Blender.
+        for feature in OPERATORS[family[0]][1]:
             operator = family[turn % len(family)]
             turn += 1
             options = OPERATORS[operator][2][turn % len(OPERATORS[operator][2])] if operator == "preset_use" \
                 else OPERATORS[operator][2][0]
-            cases.append(make(operator, (feature,), options))
+            if layered or feature not in LAYERED_ONLY:
+                cases.append(make(operator, (feature,), options))
     return _unique(cases)
 
 

@@ -192,6 +192,18 @@ def _close(actual, expected, frames: bool = True) -> bool:
                        | (np.isnan(actual) & np.isnan(expected))))
 
 
+def _near_each(actual: np.ndarray, expected: np.ndarray) -> np.ndarray:
+    """Per element, as _close judges a whole array (same shapes)."""
+    return np.abs(actual - expected) <= 4 * np.abs(expected) * np.finfo(np.float32).eps + 1e-4
+
+
+def _rounded(actual: np.ndarray, expected: np.ndarray) -> np.ndarray:
+    """Per element: a whole frame no more than half a frame from ``expected``."""
+    if actual.shape != expected.shape:
+        return np.zeros(expected.shape, dtype=bool)
+    return (actual == np.round(actual)) & (np.abs(actual - expected) <= 0.5 + 1e-4)
+
+
 def _first_diff(actual, expected) -> str:
     actual, expected = np.atleast_1d(np.asarray(actual, float)), np.atleast_1d(np.asarray(expected, float))
     if actual.shape != expected.shape:
@@ -244,10 +256,12 @@ def _retime_findings(work: Plan, before: dict, after: dict) -> list[str]:
         elif expected_map is not None:
             wanted = np.sort(expected_map(frames))
             got = np.sort(now)
-            if snap == "SNAP":
-                wanted = np.round(wanted)
-            ok = _close(got, wanted) or (snap == "SNAP_KEEP_COLLIDING" and len(got) == len(wanted) and bool(
-                np.all(np.isclose(got, wanted, atol=1e-3) | np.isclose(got, np.round(wanted), atol=1e-3))))
+            if snap == "KEEP" or got.shape != wanted.shape:
+                ok = _close(got, wanted)
+            else:
+                # Snapped: a whole frame within half a frame of f(t); or, keeping collisions, f(t).
+                kept = _near_each(got, wanted) if snap == "SNAP_KEEP_COLLIDING" else np.zeros(len(got), bool)
+                ok = bool(np.all(_rounded(got, wanted) | kept))
             if not ok:
                 found.append(f"{label}: keys not retimed to f(t) ({_first_diff(got, wanted)})")
         else:
@@ -265,8 +279,8 @@ def _retime_findings(work: Plan, before: dict, after: dict) -> list[str]:
                            ("preview range", before["preview"], after["preview"])):
         if old is None:
             continue
-        wanted = np.round(expected_map(np.array(old, float)))
-        if not _close(np.array(new, float), wanted):
+        wanted = expected_map(np.array(old, float))
+        if not np.all(_rounded(np.array(new, float), wanted)):
             found.append(f"{name}: {list(new)} after, f gives {wanted.tolist()}")
     for strip, (start, end) in before["strips"].items():
         now = after["strips"].get(strip)

@@ -246,18 +246,19 @@ def hidden_curve(work: Path) -> None:
     _curve("rotation_euler", 2).hide = True
 
 
-def locked_group(work: Path) -> None:
-    curve = _curve("location", 0)
+def _group(curve: bpy.types.FCurve) -> bpy.types.ActionGroup:
+    """The curve's group; Blender 4.2 keys an object's transforms without one, so one is made."""
     if curve.group is None:
-        raise RuntimeError("keyed F-curves have no group in this Blender")
-    curve.group.lock = True
+        curve.group = curve.id_data.groups.new("Object Transforms")
+    return curve.group
+
+
+def locked_group(work: Path) -> None:
+    _group(_curve("location", 0)).lock = True
 
 
 def muted_group(work: Path) -> None:
-    curve = _curve("location", 0)
-    if curve.group is None:
-        raise RuntimeError("keyed F-curves have no group in this Blender")
-    curve.group.mute = True
+    _group(_curve("location", 0)).mute = True
 
 
 def driver(work: Path) -> None:
