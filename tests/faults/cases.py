@@ -201,10 +201,11 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
     "retime_pin_remove": ("anim", ("frame_end_max", "reloaded_file", "edit_mode"), [{}]),
 }
 
-# Each case costs a fresh Blender (about 1.4 s of one core, mostly `import bpy`): these sizes keep
-# the bounded set near a minute and the full set near two and a half minutes per Blender.
+# Each case costs a fresh Blender, 0.8 to 1.2 s of one core (nearly all of it `import bpy`), two at
+# a time: these sizes keep the bounded set under a minute and the full set near two minutes per
+# Blender on two cores.
 BOUNDED_SIZE = 60
-FULL_SIZE = 210
+FULL_SIZE = 270
 SEED = 11  # the issue's number: change it and every random combination changes
 
 
@@ -280,12 +281,14 @@ def singles(layered: bool) -> list[Case]:
 
 def bounded(layered: bool) -> list[Case]:
     """BOUNDED_SIZE of the singles, drawn by the seeded generator: one for each operator, the rest
-    from all of them alike (so the operators with more features and options get more cases)."""
+    from all of them alike (so the operators with more features and options get more cases).
+    Before Blender 4.4 the cases that need slots are left out."""
     generator = random.Random(SEED)
-    everything = singles(layered)
+    everything = singles(True)  # drawn alike on every Blender; slot cases then left out where there are none
     chosen = [generator.choice([case for case in everything if case.operator == operator]) for operator in OPERATORS]
     rest = [case for case in everything if case not in chosen]
-    return chosen + generator.sample(rest, BOUNDED_SIZE - len(chosen))
+    chosen += generator.sample(rest, BOUNDED_SIZE - len(chosen))
+    return [case for case in chosen if layered or not LAYERED_ONLY.intersection(case.features)]
 
 
 def full(layered: bool) -> list[Case]:
