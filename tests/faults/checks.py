@@ -111,8 +111,9 @@ def plan(case: Case) -> Plan:
         for obj in bpy.data.objects:
             for modifier in obj.modifiers:
                 if modifier.type == "NODES":
-                    result.cages.update(f"mesh[{value.data.name}].sizes" for key in modifier.keys()
-                                        if isinstance(value := modifier[key], bpy.types.Object) and value.data)
+                    inputs = snapshot.modifier_inputs(modifier).values()
+                    result.cages.update(f"mesh[{value.data.name}].sizes" for value in inputs
+                                        if isinstance(value, bpy.types.Object) and value.data)
     return result
 
 

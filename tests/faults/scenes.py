@@ -14,7 +14,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from snapshot import LAYERED_ACTIONS, action_fcurves
+from snapshot import LAYERED_ACTIONS, action_fcurves, modifier_inputs, set_modifier_input
 
 FRAMES = np.array([1.0, 4.0, 5.5, 11.0, 12.0, 20.0])
 VALUES = np.array([0.0, 2.0, 1.5, -1.0, 0.5, 0.0])
@@ -528,8 +528,8 @@ def cage_renamed(work: Path) -> None:
 def cage_not_mesh(work: Path) -> None:
     """The modifier's cage input pointed at an empty."""
     modifier = bpy.data.objects[MESH_NAME].modifiers[0]
-    key = next(key for key in modifier.keys() if isinstance(modifier[key], bpy.types.Object))
-    modifier[key] = _link(bpy.data.objects.new("Imposter", None))
+    key = next(key for key, value in modifier_inputs(modifier).items() if isinstance(value, bpy.types.Object))
+    set_modifier_input(modifier, key, _link(bpy.data.objects.new("Imposter", None)))
 
 
 def cage_extra_vertex(work: Path) -> None:

@@ -30,6 +30,9 @@ _TRACK_FIELDS = ("name", "mute", "lock", "is_solo", "select")
 _SCENE_FIELDS = ("frame_start", "frame_end", "frame_current", "frame_preview_start", "frame_preview_end",
                  "use_preview_range")
 
+#: Geometry Nodes modifier inputs are RNA structs from Blender 5.2, ID properties before.
+INPUTS_AS_RNA = "properties" in bpy.types.NodesModifier.bl_rna.properties
+
 #: Where a float array's non-finite values count (key positions and handles, mesh positions).
 FLOAT_SUFFIXES = (".co", ".handle_left", ".handle_right", ".position", ".shape")
 
@@ -113,6 +116,28 @@ def _mesh(out: dict[str, bytes], prefix: str, mesh: bpy.types.Mesh) -> None:
                                                                 block.relative_key.name, block.vertex_group)
 
 
+def modifier_inputs(modifier: bpy.types.Modifier) -> dict[str, object]:
+    """A Geometry Nodes modifier's stored inputs by identifier ("Socket_2"): the value, and where
+    an input reads an attribute instead, (type, attribute name) under "<identifier>_attribute"."""
+    if not INPUTS_AS_RNA:
+        return {key: modifier[key] for key in modifier.keys()}
+    found = {}
+    inputs = modifier.properties.inputs
+    for key in inputs.bl_rna.properties.keys():
+        struct = getattr(inputs, key)
+        if hasattr(struct, "bl_rna") and "value" in struct.bl_rna.properties:
+            found[key] = struct.value
+            found[f"{key}_attribute"] = (getattr(struct, "type", None), getattr(struct, "attribute_name", None))
+    return found
+
+
+def set_modifier_input(modifier: bpy.types.Modifier, identifier: str, value) -> None:
+    if INPUTS_AS_RNA:
+        getattr(modifier.properties.inputs, identifier).value = value
+    else:
+        modifier[identifier] = value
+
+
 def _id_value(value):
     return f"ID:{value.name}" if isinstance(value, bpy.types.ID) else (
         tuple(value) if hasattr(value, "__len__") and not isinstance(value, str) else value)
@@ -123,7 +148,7 @@ def _modifiers(out: dict[str, bytes], prefix: str, obj: bpy.types.Object) -> Non
         fields = [modifier.name, modifier.type, modifier.show_viewport, modifier.show_render]
         if modifier.type == "NODES":
             fields.append(modifier.node_group.name if modifier.node_group else None)
-            fields.extend((key, _id_value(modifier[key])) for key in modifier.keys())
+            fields.extend((key, _id_value(value)) for key, value in modifier_inputs(modifier).items())
         out[f"{prefix}.modifier{index}"] = _text(*fields)
 
 
