@@ -9,6 +9,7 @@ selected cage stands for the object it deforms.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import bpy
@@ -40,6 +41,9 @@ OUTSIDE = (
 #: Above this many control points the modifier costs more than Blender's own Lattice (measured:
 #: benchmarks/bench_ffd.py); the operator says so.
 COSTLY_POINTS = 6**3
+#: The farthest a cage may reach from the object's origin: Geometry Nodes computes in single
+#: precision, and its sums of squares overflow past about 1e19 (measured: NaN from there).
+MAX_COORDINATE = 1e15
 #: A flat selection gets this fraction of its largest extent as thickness (1e-3 for a point).
 _MIN_THICKNESS = 0.01
 
@@ -126,21 +130,29 @@ def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, paddin
     """The lattice around `obj`'s vertices, in its local space, fitted along its own axes or
     the world's; a flat mesh gets a thickness of 1% of its size."""
     positions = _positions(obj)
+    if ffd_rig.zero_scale(obj):
+        raise Refusal(f"'{obj.name}' has a zero scale on some axis (its own or a parent's), where "
+                      "Blender cannot map a cage into its space: give it a scale first")
     transform = np.array(obj.matrix_world, dtype=np.float64)
     if orientation == "WORLD":
-        if abs(np.linalg.det(transform[:3, :3])) < 1e-12:
-            raise Refusal(f"'{obj.name}' has a zero scale on some axis: its world-aligned box "
-                          "cannot be mapped back; fit along Local Axes instead")
         positions = positions @ transform[:3, :3].T + transform[:3, 3]
     extent = float(np.ptp(positions, axis=0).max())
     thickness = _MIN_THICKNESS * extent if extent > 0 else 1e-3
-    lattice = ffd.fit_lattice(positions, degrees, basis, padding, min_thickness=thickness)
-    if orientation == "LOCAL":
-        return lattice
-    inverse = np.linalg.inv(transform)
-    origin = inverse[:3, :3] @ lattice.origin + inverse[:3, 3]
-    axes = lattice.axes @ inverse[:3, :3].T
-    return ffd.Lattice(origin, axes, degrees, basis)
+    try:
+        lattice = ffd.fit_lattice(positions, degrees, basis, padding, min_thickness=thickness)
+    except ValueError as error:  # a padding so large the box overflows
+        raise Refusal(f"No cage fits '{obj.name}': {error}") from None
+    if orientation == "WORLD":
+        inverse = np.linalg.inv(transform)
+        origin = inverse[:3, :3] @ lattice.origin + inverse[:3, 3]
+        axes = lattice.axes @ inverse[:3, :3].T
+        lattice = ffd.Lattice(origin, axes, degrees, basis)
+    reach = float(np.abs(lattice.rest_points()).max())
+    if not reach <= MAX_COORDINATE:
+        raise Refusal(f"The cage around '{obj.name}' would reach {reach:.3g}, beyond "
+                      f"±{MAX_COORDINATE:.0e}: the modifier computes in single precision, which "
+                      "overflows there; scale the mesh down (or pad it less) first")
+    return lattice
 
 
 def draw_divisions(layout: bpy.types.UILayout, data, name: str, text: str) -> None:
@@ -244,6 +256,9 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
 
     def run(self, context: bpy.types.Context) -> str:
         degrees = _divisions(self.divisions)
+        for name in ("padding", "strength"):
+            if not math.isfinite(getattr(self, name)):
+                raise Refusal(f"{name.capitalize()} must be a finite number, got {getattr(self, name)}")
         # A cage is never a target: a selected cage is there because its FFD was just added.
         targets = [obj for obj in _selected(context, self.target) if not ffd_rig.targets_of_cage(obj)]
         if not targets:
@@ -339,6 +354,9 @@ class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
         for rig in work:
             _check_cage(rig)
             _check_editable(rig.cage)
+            points_problem = rig.points_problem()
+            if points_problem is not None:
+                raise Refusal(f"The FFD of '{rig.obj.name}' cannot be refitted: {points_problem}")
             if rig.cage.data.shape_keys is not None or len(rig.cage.modifiers):
                 raise Refusal(f"Cage '{rig.cage.name}' has shape keys or modifiers (hooks), which "
                               "a new set of control points would lose")
@@ -376,6 +394,7 @@ def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Latt
                      points: np.ndarray) -> float:
     """How far the refit moves the mesh's vertices (at most 100,000 of them, evenly picked)."""
     positions = ffd_rig.read_positions(rig.obj.data)
+    positions = positions[np.isfinite(positions).all(axis=1)]  # a vertex at NaN has no deviation
     positions = positions[:: max(1, len(positions) // 100_000)]
     before = ffd.deform(rig.lattice, old_points, positions)
     after = ffd.deform(lattice, points, positions)
@@ -393,9 +412,10 @@ class _BakeOperator(_FFDOperator):
                 raise Refusal(f"The FFD of '{rig.obj.name}' has no cage, so there is no deformation "
                               "to bake: use Remove instead")
             _check_cage(rig)
-            broken = rig.tree_problem()
-            if broken is not None:
-                raise Refusal(f"The FFD of '{rig.obj.name}' cannot be baked: {broken}")
+            for problem in (rig.tree_problem(), rig.points_problem(), rig.space_problem()):
+                if problem is not None:
+                    raise Refusal(f"The FFD of '{rig.obj.name}' cannot be baked: {problem}")
+            _positions(rig.obj)  # a vertex at NaN would be baked into a new key
             if not allow_shape_keys and rig.obj.data.shape_keys is not None:
                 raise Refusal(f"'{rig.obj.name}' has shape keys, which applying would flatten: use "
                               "Bake to Shape Key instead")

@@ -134,6 +134,33 @@ class Rig:
                     "control points' rest positions)")
         return None
 
+    def points_problem(self) -> str | None:
+        """Why the cage's control points cannot be baked or refitted (a point at NaN or infinity),
+        or None; ask after cage_problem() found the cage usable."""
+        positions = shown_positions(self.cage)
+        bad = np.flatnonzero(~np.isfinite(positions).all(axis=1))
+        if not len(bad):
+            return None
+        return (f"its cage '{self.cage.name}' has {len(bad)} of its control points at NaN or "
+                f"infinity (point {bad[0]} first): Reset Cage puts them back at rest")
+
+    def space_problem(self) -> str | None:
+        """Why Blender cannot map the cage into the object's space (a zero scale makes the
+        object's matrix singular, and the modifier's relative transform with it), or None."""
+        if zero_scale(self.obj):
+            return (f"'{self.obj.name}' has a zero scale on some axis, where Blender cannot map the "
+                    "cage into its space")
+        return None
+
+
+def zero_scale(obj: bpy.types.Object) -> bool:
+    """Whether the object's world matrix is singular: a zero scale, its own or a parent's (a tiny
+    one, even 1e-30, still inverts). Its volume is compared with its axes' lengths, since float
+    round-off leaves the determinant of a rotated, flattened matrix a little off zero."""
+    matrix = np.array(obj.matrix_world, dtype=np.float64)[:3, :3]
+    lengths = np.linalg.norm(matrix, axis=0)
+    return not lengths.all() or abs(np.linalg.det(matrix)) < 1e-6 * float(np.prod(lengths))
+
 
 # --- bulk data --------------------------------------------------------------------------------
 
@@ -151,6 +178,17 @@ def read_positions(mesh: bpy.types.Mesh) -> np.ndarray:
     if not len(mesh.vertices):
         return np.empty((0, 3))
     return read_vectors(mesh.attributes["position"].data, "vector", len(mesh.vertices))
+
+
+def shown_positions(obj: bpy.types.Object) -> np.ndarray:
+    """A mesh object's vertex positions as the user sees them: in Edit Mode, the edit mesh's (its
+    mesh data is out of date then, and has no position attribute)."""
+    if obj.mode != "EDIT":
+        return read_positions(obj.data)
+    import bmesh  # only here: Edit Mode data lives in a BMesh
+
+    vertices = bmesh.from_edit_mesh(obj.data).verts
+    return np.array([vertex.co for vertex in vertices], dtype=np.float64).reshape(len(vertices), 3)
 
 
 def write_positions(mesh: bpy.types.Mesh, positions: np.ndarray) -> None:

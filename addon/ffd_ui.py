@@ -71,6 +71,10 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     problem = rig.cage_problem()
     if problem is not None:
         _warning(box, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
+    else:
+        for problem in (rig.points_problem(), rig.space_problem()):
+            if problem is not None:
+                _warning(box, f"The FFD cannot deform '{rig.obj.name}' as shown: {problem}.")
     column = box.column()
     column.use_property_split = True
     node_inputs.draw(column, modifier, ids[ffd_nodes.CAGE], text="Cage")

@@ -356,3 +356,116 @@ def test_a_group_of_an_older_recipe_is_trusted_as_it_is(keyrig, scene, run) -> N
     assert modifier_of(first).node_group == old and modifier_of(bpy.data.objects["Second"]).node_group != old
     _deforms_like_the_core(keyrig, first, seed=5)
     assert run("ffd_bake_shape_key", target="First")[0] == {"FINISHED"}
+
+
+@pytest.mark.parametrize("option", ["padding", "strength"])
+def test_a_nan_padding_or_strength_is_refused(keyrig, scene, run, option) -> None:
+    mesh_object("Blob", cloud())
+    result, message = run("ffd_add", divisions=(2, 2, 2), **{option: float("nan")})
+    assert result == {"CANCELLED"} and f"{option.capitalize()} must be a finite number" in message
+    _unchanged({"Blob"})
+
+
+@pytest.mark.parametrize("scale, padding", [(1e30, 0.05), (1.0, 1e20)])
+def test_a_cage_beyond_single_precision_is_refused(keyrig, scene, run, scale, padding) -> None:
+    # Geometry Nodes' float32 sums of squares overflow past about 1e19: NaN, where this was added.
+    mesh_object("Blob", cloud() * scale)
+    result, message = run("ffd_add", divisions=(2, 2, 2), padding=padding)
+    assert result == {"CANCELLED"} and "The cage around 'Blob' would reach" in message
+    assert "beyond ±1e+15" in message
+    _unchanged({"Blob"})
+
+
+def test_coordinates_up_to_1e15_get_an_identity_ffd(keyrig, scene, run) -> None:
+    points = cloud() * 1e14
+    obj = mesh_object("Blob", points)
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert np.abs(evaluated(obj) - points).max() <= 1e-6 * 1e14
+
+
+def test_a_zero_scale_is_refused_and_warned_about(keyrig, scene, run) -> None:
+    from test_ffd_ui import draw_panel
+
+    obj = mesh_object("Blob", cloud())
+    obj.scale = (1.0, 0.0, 1.0)
+    bpy.context.view_layer.update()
+    for orientation in ("LOCAL", "WORLD"):
+        result, message = run("ffd_add", divisions=(2, 2, 2), orientation=orientation)
+        assert result == {"CANCELLED"} and "'Blob' has a zero scale on some axis" in message
+    _unchanged({"Blob"})
+    obj.scale = (1.0, 1e-30, 1.0)  # tiny still inverts: the FFD works
+    bpy.context.view_layer.update()
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert np.abs(evaluated(obj) - original(obj)).max() <= 1e-6
+    obj.scale = (0.0, 0.0, 0.0)  # keyed to vanish, say
+    bpy.context.view_layer.update()
+    bpy.context.view_layer.objects.active = obj
+    labels = " ".join(draw_panel(keyrig).calls["label"])
+    assert "The FFD cannot deform 'Blob' as shown:" in labels and "zero scale" in labels, labels
+    for operator in ("ffd_apply", "ffd_bake_shape_key"):
+        result, message = run(operator, target="Blob")
+        assert result == {"CANCELLED"} and "zero scale" in message, (operator, message)
+    assert run("ffd_reset", target="Blob")[0] == {"FINISHED"}
+
+
+def _nan_cage_point(cage: bpy.types.Object) -> None:
+    points = original(cage)
+    points[4] = (np.nan, 0.0, np.inf)
+    cage.data.vertices.foreach_set("co", points.astype(np.float32).ravel())
+    cage.data.update()
+
+
+def test_a_cage_point_at_nan_is_refused_until_reset(keyrig, scene, run) -> None:
+    from test_ffd_ui import draw_panel
+
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    cage = cage_of(keyrig, obj)
+    _nan_cage_point(cage)
+    before = original(obj)
+    bpy.context.view_layer.objects.active = obj
+    labels = " ".join(draw_panel(keyrig).calls["label"])
+    assert "at NaN or infinity (point 4 first)" in labels, labels
+    for operator, options in (("ffd_apply", {}), ("ffd_bake_shape_key", {}),
+                              ("ffd_set_resolution", {"divisions": (3, 3, 3)})):
+        result, message = run(operator, target="Blob", **options)
+        assert result == {"CANCELLED"} and "Reset Cage puts them back at rest" in message, (operator, message)
+    np.testing.assert_array_equal(original(obj), before)
+    assert obj.data.shape_keys is None and len(original(cage)) == 27
+    assert run("ffd_reset", target="Blob")[0] == {"FINISHED"}
+    assert np.isfinite(original(cage)).all()
+    assert run("ffd_apply", target="Blob")[0] == {"FINISHED"}
+    assert np.abs(original(obj) - before).max() <= 1e-6
+
+
+def test_baking_a_mesh_with_a_vertex_at_nan_is_refused_naming_it(keyrig, scene, run) -> None:
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    points = original(obj)
+    points[7, 1] = np.nan
+    obj.data.vertices.foreach_set("co", points.astype(np.float32).ravel())
+    obj.data.update()
+    for operator in ("ffd_apply", "ffd_bake_shape_key"):
+        result, message = run(operator, target="Blob")
+        assert result == {"CANCELLED"} and "non-finite" in message and "vertex 7" in message, message
+    assert obj.data.shape_keys is None and modifier_of(obj) is not None
+
+
+def test_a_cage_in_edit_mode_is_shown_and_baked(keyrig, scene, run) -> None:
+    from test_ffd_ui import draw_panel
+
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    cage = cage_of(keyrig, obj)
+    move_cage(cage, seed=5)
+    shown = evaluated(obj)
+    bpy.context.view_layer.objects.active = cage
+    bpy.ops.object.mode_set(mode="EDIT")
+    try:
+        labels = " ".join(draw_panel(keyrig).calls["label"])
+        assert "Blob: 3×3×3 Bernstein" in labels and "cannot" not in labels, labels
+        assert run("ffd_bake_shape_key", target="Blob", name="Bent", keep_modifier=True)[0] == {"FINISHED"}
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+    baked = np.array([point.co for point in obj.data.shape_keys.key_blocks["Bent"].data])
+    assert np.abs(baked - shown).max() <= 1e-5

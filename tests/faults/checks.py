@@ -164,7 +164,8 @@ def state(work: Plan) -> dict:
                 meshes[obj.name] = {"original": _positions(obj.data), "evaluated": _positions(evaluated),
                                     "ffds": sum(modifier.type == "NODES" for modifier in obj.modifiers),
                                     "others": sum(modifier.type != "NODES" for modifier in obj.modifiers),
-                                    "shape_keys": obj.data.shape_keys is not None, "mesh": obj.data.name}
+                                    "shape_keys": obj.data.shape_keys is not None, "mesh": obj.data.name,
+                                    "flat": 0.0 in tuple(obj.matrix_world.to_scale())}
                 obj.evaluated_get(depsgraph).to_mesh_clear()
     return {"keys": keys, "markers": [marker.frame for marker in scene.timeline_markers],
             "range": (scene.frame_start, scene.frame_end),
@@ -325,7 +326,9 @@ def _ffd_findings(work: Plan, before: dict, after: dict) -> list[str]:
         def near(a, b):
             return a.shape == b.shape and bool(np.all(
                 (a == b) | (np.abs(a - b) <= tolerance) | (np.isnan(a) & np.isnan(b))))
-        plain = not new["others"] and not new["shape_keys"]
+        # Another modifier or shape keys change what is shown; at a zero scale Blender cannot map
+        # the cage into the object's space (the panel says so), so no FFD shows a mesh at rest.
+        plain = not new["others"] and not new["shape_keys"] and not new["flat"]
         if work.operator == "ffd_add" and new["ffds"] > old["ffds"] and not near(new["evaluated"], old["evaluated"]):
             found.append(f"'{name}': a new FFD moved the mesh ({_first_diff(new['evaluated'], old['evaluated'])})")
         if work.operator == "ffd_reset" and new["ffds"] and plain and not near(new["evaluated"], new["original"]):

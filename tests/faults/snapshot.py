@@ -122,6 +122,8 @@ def modifier_inputs(modifier: bpy.types.Modifier) -> dict[str, object]:
     if not INPUTS_AS_RNA:
         return {key: modifier[key] for key in modifier.keys()}
     found = {}
+    if modifier.properties is None:  # no node group: no inputs
+        return found
     inputs = modifier.properties.inputs
     for key in inputs.bl_rna.properties.keys():
         struct = getattr(inputs, key)
