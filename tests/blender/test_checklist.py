@@ -14,7 +14,9 @@ import numpy as np
 import pytest
 
 from recording_layout import RecordingLayout, menu_entry
-from test_ffd_modifier import box_size, cage_of, cloud, evaluated, mesh_object, move_cage, original, reference
+from test_ffd_modifier import (
+    box_size, cage_of, cloud, editing_a_moved_cage, evaluated, mesh_object, move_cage, original, reference,
+)
 from test_interpolate import (
     FRAMES, HEIGHTS, SIDEWAYS, blender_samples, curves_of, graph_editor, key_ball, options_for, snapshot,
 )
@@ -836,17 +838,8 @@ def test_item_33_baking_refuses_an_object_in_edit_mode(keyrig, scene, run, opera
 
 
 def test_item_33_a_new_resolution_for_a_cage_in_edit_mode_survives_leaving_it(keyrig, scene, run) -> None:
-    obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
-    cage = cage_of(keyrig, obj)
-    move_cage(cage, seed=33)
-    shown = evaluated(obj)
-    bpy.context.view_layer.objects.active = cage
-    bpy.ops.object.mode_set(mode="EDIT")  # the cage, selected and active after ffd_add
-    try:
+    with editing_a_moved_cage(keyrig, run, seed=33) as (obj, shown):
         result, message = run("ffd_set_resolution", divisions=(3, 3, 3), target="Blob")
-    finally:
-        bpy.ops.object.mode_set(mode="OBJECT")
     cage = cage_of(keyrig, bpy.data.objects["Blob"])
     if result == {"CANCELLED"}:
         assert "Edit Mode" in message and len(cage.data.vertices) == 27

@@ -6,7 +6,9 @@ import bpy
 import numpy as np
 import pytest
 
-from test_ffd_modifier import cage_of, cloud, evaluated, mesh_object, modifier_of, move_cage, original
+from test_ffd_modifier import (
+    cage_of, cloud, editing_a_moved_cage, evaluated, mesh_object, modifier_of, move_cage, original,
+)
 
 
 def _unchanged(names: set[str]) -> None:
@@ -454,18 +456,9 @@ def test_baking_a_mesh_with_a_vertex_at_nan_is_refused_naming_it(keyrig, scene, 
 def test_a_cage_in_edit_mode_is_shown_and_baked(keyrig, scene, run) -> None:
     from test_ffd_ui import draw_panel
 
-    obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
-    cage = cage_of(keyrig, obj)
-    move_cage(cage, seed=5)
-    shown = evaluated(obj)
-    bpy.context.view_layer.objects.active = cage
-    bpy.ops.object.mode_set(mode="EDIT")
-    try:
+    with editing_a_moved_cage(keyrig, run, seed=5) as (obj, shown):
         labels = " ".join(draw_panel(keyrig).calls["label"])
         assert "Blob: 3×3×3 Bernstein" in labels and "cannot" not in labels, labels
         assert run("ffd_bake_shape_key", target="Blob", name="Bent", keep_modifier=True)[0] == {"FINISHED"}
-    finally:
-        bpy.ops.object.mode_set(mode="OBJECT")
     baked = np.array([point.co for point in obj.data.shape_keys.key_blocks["Bent"].data])
     assert np.abs(baked - shown).max() <= 1e-5

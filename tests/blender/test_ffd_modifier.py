@@ -3,6 +3,9 @@ identity, degree elevation, the notes' bilinear example, undo and redo, and the 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import bpy
 import numpy as np
 import pytest
@@ -81,6 +84,23 @@ def move_cage(cage: bpy.types.Object, seed: int, scale: float = 0.15) -> np.ndar
     cage.data.vertices.foreach_set("co", moved.astype(np.float32).ravel())
     cage.data.update()
     return vectors(cage.data.vertices, "co", len(cage.data.vertices))
+
+
+@contextmanager
+def editing_a_moved_cage(keyrig, run, seed: int) -> Iterator[tuple[bpy.types.Object, np.ndarray]]:
+    """A Blob with a 3×3×3 FFD whose cage is moved, then in Edit Mode for the block: yields the
+    Blob and its deformed positions as shown before Edit Mode; leaves Edit Mode after."""
+    obj = mesh_object("Blob", cloud())
+    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    cage = cage_of(keyrig, obj)
+    move_cage(cage, seed=seed)
+    shown = evaluated(obj)
+    bpy.context.view_layer.objects.active = cage
+    bpy.ops.object.mode_set(mode="EDIT")
+    try:
+        yield obj, shown
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
 
 
 def reference(keyrig, obj, degrees, basis, cage_points, outside="CLAMP") -> np.ndarray:
