@@ -15,7 +15,7 @@ import pytest
 
 from recording_layout import RecordingLayout, menu_entry
 from test_ffd_modifier import (
-    box_size, cage_of, cloud, editing_a_moved_cage, evaluated, mesh_object, move_cage, original, reference,
+    box_size, cage_of, cloud, editing_a_moved_cage, evaluated, mesh_object, original, reference,
 )
 from test_interpolate import (
     FRAMES, HEIGHTS, SIDEWAYS, blender_samples, curves_of, graph_editor, key_ball, options_for, snapshot,
