@@ -194,8 +194,10 @@ class PresetOperator:
         if not self.preset:
             return True
         properties = self.properties
+        # Values Blender brings back from the operator's last run in the UI are "ghosts", not set
+        # (is_property_set's default): the preset wins over them, as every button promises.
         explicit = frozenset(key for key in properties.bl_rna.properties.keys()
-                             if properties.is_property_set(key, ghost=False))
+                             if properties.is_property_set(key))
         try:
             apply(self.preset_family, self.preset, properties, keep=explicit)
         except ValueError as error:
@@ -203,6 +205,14 @@ class PresetOperator:
             return False
         self.preset = ""
         return True
+
+
+def _label(family_id: str) -> str:
+    """The family's word for titles and tooltips ("Retime"), or its id if it is unknown."""
+    try:
+        return family(family_id).label
+    except ValueError:
+        return family_id
 
 
 class _FamilyOperator:
@@ -244,8 +254,13 @@ class KEYRIG_OT_preset_add(_FamilyOperator, bpy.types.Operator):
 
     tooltip: StringProperty(name="Description", description="One line, shown as the preset's tooltip")
 
+    @classmethod
+    def description(cls, context: bpy.types.Context, properties) -> str:
+        return f"Save the {_label(properties.family)} settings as a user preset"
+
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
-        return context.window_manager.invoke_props_dialog(self)
+        return context.window_manager.invoke_props_dialog(
+            self, title=f"Save {_label(self.family)} Preset", confirm_text="Save")
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
@@ -266,8 +281,17 @@ class KEYRIG_OT_preset_remove(_FamilyOperator, bpy.types.Operator):
     bl_label = "Remove Preset"
     bl_options = {"INTERNAL"}
 
+    @classmethod
+    def description(cls, context: bpy.types.Context, properties) -> str:
+        if not properties.name:
+            return cls.__doc__
+        return f"Remove the user preset {properties.name!r} ({_label(properties.family)}), deleting its file"
+
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
-        return context.window_manager.invoke_confirm(self, event)
+        return context.window_manager.invoke_confirm(
+            self, event, title=f"Remove {_label(self.family)} Preset",
+            message=f"Remove the user preset {self.name!r}? Its file is deleted.", confirm_text="Remove",
+            icon="WARNING")
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:

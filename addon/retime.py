@@ -249,7 +249,7 @@ class KEYRIG_OT_retime_scale(_RetimeOperator, bpy.types.Operator):
         # The current frame is the pivot unless the button or the preset gives one.
         if not self.apply_preset():
             return {"CANCELLED"}
-        if not self.properties.is_property_set("pivot", ghost=False):
+        if not self.properties.is_property_set("pivot"):
             self.pivot = context.scene.frame_current
         return self.execute(context)
 
@@ -280,7 +280,7 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
         # The scene's rate is the rate converted from unless the button or the preset gives one.
         if not self.apply_preset():
             return {"CANCELLED"}
-        if not self.properties.is_property_set("fps_from", ghost=False):
+        if not self.properties.is_property_set("fps_from"):
             render = context.scene.render
             self.fps_from = render.fps / render.fps_base
         return self.execute(context)

@@ -59,8 +59,11 @@ def test_the_shipped_presets_are_the_ones_the_issue_asks_for(keyrig, scene) -> N
         "30 to Film 24", "30 to NTSC 29.97", "60 to Film 24", "120 to Film 24", "Film 24 to 30",
         "Film 24 to NTSC 29.97", "Film 24 to PAL 25", "PAL 25 to Film 24"]
     assert sorted(library.names("retime")) == sorted(FRAME_RATES) == shipped_names("retime")
-    # Every shipped retime preset is a frame-rate conversion: one button each in the Retime panel.
-    assert keyrig.retime_ui.fps_presets() == library.names("retime")
+    # Every shipped retime preset is a frame-rate conversion: one button each in the Retime panel,
+    # ordered by the rate converted from, then the rate converted to.
+    assert keyrig.retime_ui.fps_presets() == [
+        "Film 24 to PAL 25", "Film 24 to NTSC 29.97", "Film 24 to 30", "PAL 25 to Film 24", "30 to Film 24",
+        "30 to NTSC 29.97", "60 to Film 24", "120 to Film 24"]
     for name, (fps_from, fps_to) in FRAME_RATES.items():
         assert library.load("retime", name).values == {"fps_from": fps_from, "fps_to": fps_to}, name
 
@@ -148,6 +151,9 @@ def test_applying_a_preset_sets_exactly_its_values_on_the_panel_settings(keyrig,
         assert bpy.ops.keyrig.preset_apply(family=family, name=name) == {"FINISHED"}
         preset = keyrig.preset_library.load(family, name)
         expected = {**before, **{key: as_stored(settings, key, value) for key, value in preset.values.items()}}
+        if "fps_from" in preset.values:
+            # A rate given for From is kept as typed, and From stops following the scene.
+            expected.update(fps_from_typed=expected["fps_from"], fps_from_scene=False)
         assert values_of(settings) == expected, name
 
 
@@ -385,3 +391,14 @@ def test_tooltips_are_the_preset_descriptions(keyrig, scene) -> None:
     assert bpy.ops.keyrig.retime_fps.get_rna_type().description.startswith("Convert between frame rates")
     assert keyrig.interpolate.KEYRIG_OT_interpolate.description(bpy.context, SimpleNamespace(preset="Nope")).startswith(
         "Cannot use this preset: name: there is no preset 'Nope'")
+
+
+def test_save_and_remove_say_which_family_and_which_preset(keyrig, scene) -> None:
+    library = keyrig.preset_library
+    save = library.KEYRIG_OT_preset_add.description(bpy.context, SimpleNamespace(family="retime"))
+    assert save == "Save the Retime settings as a user preset"
+    remove = library.KEYRIG_OT_preset_remove.description(bpy.context, SimpleNamespace(family="ffd", name="Squash"))
+    assert remove == "Remove the user preset 'Squash' (FFD), deleting its file"
+    # The button greyed out with no preset shown keeps the operator's own description.
+    assert library.KEYRIG_OT_preset_remove.description(
+        bpy.context, SimpleNamespace(family="ffd", name="")) == library.KEYRIG_OT_preset_remove.__doc__
