@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bpy
 import numpy as np
-from bpy.props import CollectionProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from . import preset_library, sidebar
 from .core import presets, timing
@@ -23,9 +23,10 @@ from .retime import (
 
 def fps_presets() -> list[str]:
     """The names of the shipped retime presets that convert a frame rate: the conversions animators
-    ask for (Film 24 to NTSC 29.97, ...), one button each in the panel and the Key menu."""
+    ask for (Film 24 to NTSC 29.97, ...), one button each in the panel and the Key menu, ordered
+    by the rate converted from, then the rate converted to."""
     schema = preset_library.settings_schema(PRESETS)
-    names = []
+    conversions = []
     for entry in preset_library.library(PRESETS).entries():
         if not entry.shipped:
             continue
@@ -35,8 +36,22 @@ def fps_presets() -> list[str]:
             # Drawing must never raise; the tests keep every shipped preset valid.
             continue
         if {"fps_from", "fps_to"} <= values.keys():
-            names.append(entry.name)
-    return names
+            conversions.append((values["fps_from"], values["fps_to"], entry.name))
+    return [name for _, _, name in sorted(conversions)]
+
+
+def _scene_rate(scene: bpy.types.Scene) -> float:
+    return scene.render.fps / scene.render.fps_base
+
+
+def _get_fps_from(settings: "KEYRIG_PG_retime") -> float:
+    return _scene_rate(settings.id_data) if settings.fps_from_scene else settings.fps_from_typed
+
+
+def _set_fps_from(settings: "KEYRIG_PG_retime", value: float) -> None:
+    # A rate typed in (or set by a preset) stops following the scene.
+    settings.fps_from_typed = value
+    settings.fps_from_scene = False
 
 
 class KEYRIG_PG_retime(bpy.types.PropertyGroup):
@@ -49,8 +64,13 @@ class KEYRIG_PG_retime(bpy.types.PropertyGroup):
     factor: FloatProperty(name="Factor", default=1.25, soft_min=0.1, soft_max=10.0, step=10,
                           description="New duration over old: 1.25 makes the motion 25% longer (slower)")
     pivot: FloatProperty(name="Pivot", default=1.0, description="The frame that stays where it is")
-    fps_from: FloatProperty(name="From", default=24.0, soft_min=1.0, soft_max=240.0,
-                            description="The rate the animation was made at (frames per second)")
+    fps_from: FloatProperty(name="From", soft_min=1.0, soft_max=240.0, get=_get_fps_from, set=_set_fps_from,
+                            description="The rate the animation was made at (frames per second): the scene's "
+                            "until a rate is typed in")
+    fps_from_scene: BoolProperty(name="Scene Rate", default=True,
+                                 description="Convert from the scene's frame rate, following it when it changes")
+    fps_from_typed: FloatProperty(name="From (Typed)", default=24.0, min=0.0, options={"HIDDEN"},
+                                  description="The rate typed into From, used while Scene Rate is off")
     fps_to: FloatProperty(name="To", default=30.0, soft_min=1.0, soft_max=240.0,
                           description="The rate to convert to")
     pins: CollectionProperty(type=KEYRIG_PG_retime_pin, name="Pins")
@@ -74,7 +94,8 @@ class KEYRIG_UL_retime_pins(bpy.types.UIList):
 
 
 class KEYRIG_OT_retime_pin_add(bpy.types.Operator):
-    """Add a retime pin at the current frame (old and new both the current frame)"""
+    """Pin the current frame where the pins already take it, so the timing stays as it is until
+    the pin is moved; the pins stay in frame order"""
 
     bl_idname = "keyrig.retime_pin_add"
     bl_label = "Add Retime Pin"
@@ -82,9 +103,22 @@ class KEYRIG_OT_retime_pin_add(bpy.types.Operator):
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         settings = _settings(context)
+        frame = float(context.scene.frame_current)
+        olds = [pin.old for pin in settings.pins]
+        if frame in olds:
+            settings.active_pin = olds.index(frame)
+            self.report({"WARNING"}, f"Frame {frame:g} already has a pin; move the current frame to pin another")
+            return {"CANCELLED"}
+        try:
+            new = float(timing.PinMap([(pin.old, pin.new) for pin in settings.pins])(np.array([frame]))[0])
+        except ValueError:
+            # No pins yet, or pins the Retime button would refuse: the new pin holds its frame.
+            new = frame
         pin = settings.pins.add()
-        pin.old = pin.new = context.scene.frame_current
-        settings.active_pin = len(settings.pins) - 1
+        pin.old, pin.new = frame, new
+        index = sum(old < frame for old in olds)
+        settings.pins.move(len(olds), index)
+        settings.active_pin = index
         return {"FINISHED"}
 
 
@@ -164,6 +198,7 @@ class _RetimePanel:
             button.preset = name
         row = box.row(align=True)
         row.prop(settings, "fps_from")
+        row.prop(settings, "fps_from_scene", text="", icon="SCENE_DATA")
         row.prop(settings, "fps_to")
         _copy(box.operator(KEYRIG_OT_retime_fps.bl_idname, text="Convert"), settings, "fps_from", "fps_to")
         _draw_duration(box, _safe_duration(scene, lambda: timing.FrameRateMap(
@@ -184,15 +219,18 @@ class _RetimePanel:
             copy = button.pins.add()
             copy.old, copy.new = pin.old, pin.new
         if not settings.pins:
-            box.label(text="Add a pin for each frame to move (old → new)", icon="INFO")
+            box.label(text="Pin each frame to move with +", icon="INFO")
             return
         _draw_duration(box, _safe_duration(scene, lambda: timing.PinMap(
             [(pin.old, pin.new) for pin in settings.pins], ease=settings.ease)))
 
 
-def _draw_duration(layout: bpy.types.UILayout, text: str) -> None:
+def _draw_duration(layout: bpy.types.UILayout, text: str | None) -> None:
     """The read-out on two lines, before and after ("→ ..."), so it fits Blender's default
-    sidebar width (about 290 pixels) instead of being cut short."""
+    sidebar width (about 290 pixels) instead of being cut short; none for settings that cannot
+    be used (the button reports why)."""
+    if text is None:
+        return
     column = layout.column(align=True)
     before, arrow, after = text.partition(" → ")
     column.label(text=before)
@@ -200,12 +238,13 @@ def _draw_duration(layout: bpy.types.UILayout, text: str) -> None:
         column.label(text=f"→ {after}")
 
 
-def _safe_duration(scene: bpy.types.Scene, make_map, rate: float | None = None) -> str:
-    """The duration read-out, or what is wrong with the settings (drawing must never raise)."""
+def _safe_duration(scene: bpy.types.Scene, make_map, rate: float | None = None) -> str | None:
+    """The duration read-out, or None if the settings cannot be used (drawing must never raise;
+    errors go in the report of the button pressed, not in the layout)."""
     try:
         return duration_text(scene, make_map(), timing.frame_rate(rate) if rate is not None else None)
-    except ValueError as error:
-        return f"{error}"
+    except ValueError:
+        return None
 
 
 class KEYRIG_MT_retime(bpy.types.Menu):

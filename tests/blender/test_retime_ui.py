@@ -5,6 +5,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import bpy
+import numpy as np
 import pytest
 
 from recording_layout import RecordingLayout, menu_entry
@@ -58,12 +59,44 @@ def test_duration_read_out_follows_the_settings(keyrig, scene) -> None:
     # Frame 1 at 24 fps is 1.25 at 30 fps, which rounds back to frame 1.
     fps = labels.index("→ 1–300: 300 frames, 10.00 s")
     assert labels[fps - 1] == "1–240: 240 frames, 10.00 s"
-    assert labels[-1] == "Add a pin for each frame to move (old → new)"
+    assert labels[-1] == "Pin each frame to move with +"
     for old, new in ((1.0, 1.0), (240.0, 300.0)):
         pin = settings.pins.add()
         pin.old, pin.new = old, new
     assert _draw(keyrig, "GRAPH_EDITOR").calls["label"][-2:] == ["1–240: 240 frames, 10.00 s",
                                                                  "→ 1–300: 300 frames, 12.50 s"]
+
+
+def test_from_follows_the_scene_rate_until_a_rate_is_typed(keyrig, scene) -> None:
+    settings = scene.keyrig_retime
+    scene.render.fps, scene.render.fps_base = 30, 1.0
+    assert settings.fps_from_scene and settings.fps_from == 30.0
+    # NTSC: 30000/1001.
+    scene.render.fps_base = 1.001
+    assert settings.fps_from == pytest.approx(29.97003, abs=1e-5)
+    settings.fps_from = 24.0
+    assert not settings.fps_from_scene
+    scene.render.fps, scene.render.fps_base = 60, 1.0
+    assert settings.fps_from == 24.0
+    settings.fps_from_scene = True
+    assert settings.fps_from == 60.0
+    # The panel's Convert button and its read-out use the rate shown.
+    scene.frame_start, scene.frame_end = 1, 120
+    layout = _draw(keyrig, "DOPESHEET_EDITOR")
+    (convert,) = [button for _, text, _, button in layout.calls["operator"] if text == "Convert"]
+    assert convert.fps_from == 60.0
+    assert "1–120: 120 frames, 2.00 s" in layout.calls["label"]
+    assert (settings, "fps_from_scene") in layout.calls["prop"]
+
+
+def test_after_a_whole_scene_conversion_from_shows_the_new_rate(keyrig, scene) -> None:
+    scene.render.fps, scene.render.fps_base = 24, 1.0
+    cube = bpy.data.objects.new("Cube", None)
+    scene.collection.objects.link(cube)
+    for frame in (1, 25, 49):
+        cube.keyframe_insert("location", index=0, frame=frame)
+    assert bpy.ops.keyrig.retime_fps(fps_from=scene.keyrig_retime.fps_from, fps_to=25.0, scope="SCENE") == {"FINISHED"}
+    assert (scene.render.fps, scene.keyrig_retime.fps_from) == (25, 25.0)
 
 
 def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:
@@ -74,6 +107,39 @@ def test_pins_are_added_and_removed_with_undo(keyrig, scene) -> None:
     assert bpy.ops.keyrig.retime_pin_remove() == {"FINISHED"}
     assert len(settings.pins) == 0
     assert not bpy.ops.keyrig.retime_pin_remove.poll()
+
+
+def test_a_new_pin_keeps_the_timing_and_the_frame_order_and_is_never_a_repeat(keyrig, scene) -> None:
+    settings = scene.keyrig_retime
+    pins = lambda: [(pin.old, pin.new) for pin in settings.pins]  # noqa: E731
+    for frame in (1, 50):
+        scene.frame_current = frame
+        assert bpy.ops.keyrig.retime_pin_add() == {"FINISHED"}
+    settings.pins[1].new = 60.0
+    timing_before = keyrig.core.timing.PinMap(pins())
+    scene.frame_current = 20
+    assert bpy.ops.keyrig.retime_pin_add() == {"FINISHED"}
+    # Between the pins, in order and active, where the timing already took frame 20.
+    assert [old for old, _ in pins()] == [1.0, 20.0, 50.0] and settings.active_pin == 1
+    assert settings.pins[1].new == pytest.approx(float(timing_before(np.array([20.0]))[0]), abs=1e-5)
+    assert settings.pins[1].new > 20.0
+    # + on a frame that has a pin already: refused, nothing added, that pin made active.
+    scene.frame_current = 50
+    assert bpy.ops.keyrig.retime_pin_add() == {"CANCELLED"}
+    assert [old for old, _ in pins()] == [1.0, 20.0, 50.0] and settings.active_pin == 2
+    keyrig.core.timing.PinMap(pins())  # still a valid list
+
+
+def test_pins_that_cannot_be_used_draw_no_error_text(keyrig, scene) -> None:
+    settings = scene.keyrig_retime
+    for old, new in ((1.0, 1.0), (1.0, 1.0)):
+        pin = settings.pins.add()
+        pin.old, pin.new = old, new
+    labels = _draw(keyrig, "GRAPH_EDITOR").calls["label"]
+    assert not any("pins" in label for label in labels), labels
+    scene.frame_current = 1
+    with pytest.raises(RuntimeError, match="pins must be strictly increasing"):
+        bpy.ops.keyrig.retime_pins(pins=[dict(name="", old=1, new=1), dict(name="", old=1, new=1)])
 
 
 def test_key_menus_offer_the_retime_commands(keyrig, scene) -> None:
