@@ -32,6 +32,8 @@ MODES = (
     ("TCB", "TCB", "Kochanek-Bartels spline with tension, continuity and bias", "HANDLE_ALIGNED"),
 )
 
+_MODE_TOOLTIPS = {identifier: description for identifier, _, description, _ in MODES}
+
 SCOPES = (
     ("AUTO", "Auto", "Selected keys in an animation editor; every key of the selected objects elsewhere"),
     ("SELECTED_KEYS", "Selected Keys", "Selected keys on the visible, editable F-curves of the animation editor"),
@@ -195,6 +197,13 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     preset_family = PRESETS
 
     scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="Which keys to change")
+
+    @classmethod
+    def description(cls, context: bpy.types.Context, properties) -> str:
+        # Each button describes its own curve family, or its preset.
+        if properties.preset or not properties.is_property_set("mode"):
+            return super().description(context, properties)
+        return f"{_MODE_TOOLTIPS[properties.mode]}. Writes native Blender keys"
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:

@@ -42,6 +42,26 @@ def test_interpolate_panel_has_a_button_per_interpolator_with_the_panel_options(
         assert set(vars(button)) <= set(properties.keys())
 
 
+def test_each_interpolator_button_describes_its_own_curve_family(keyrig, scene) -> None:
+    (main,) = [cls for cls in _panels(keyrig, "GRAPH_EDITOR") if cls.bl_label == "Interpolate"]
+    layout = RecordingLayout()
+    main.draw(SimpleNamespace(layout=layout), bpy.context)
+    operator = keyrig.interpolate.KEYRIG_OT_interpolate
+    tooltips = {}
+    for _, text, _, button in layout.calls["operator"]:
+        given = vars(button)
+        # As Blender passes a button's properties: those the button set are set.
+        properties = SimpleNamespace(preset="", **given, is_property_set=lambda name, given=given: name in given)
+        tooltips[text] = operator.description(bpy.context, properties)
+    assert len(set(tooltips.values())) == len(tooltips) == 9
+    assert tooltips["Spline"].startswith("Catmull-Rom / cardinal spline")
+    assert tooltips["No Overshoot"].startswith("Smooth through every key, never overshooting")
+    assert all(tooltip.endswith(". Writes native Blender keys") for tooltip in tooltips.values())
+    # Called with no mode given (F3, a script's tooltip), Blender shows the operator's own description.
+    unset = SimpleNamespace(preset="", mode="CATMULL_ROM", is_property_set=lambda name: False)
+    assert operator.description(bpy.context, unset) == ""
+
+
 @pytest.mark.parametrize("space", ["GRAPH_EDITOR", "DOPESHEET_EDITOR"])
 def test_option_sub_panels_show_real_settings(keyrig, scene, space) -> None:
     options = [cls for cls in _panels(keyrig, space) if cls.bl_label.endswith("Options")]
