@@ -150,19 +150,28 @@ def run_operator(shot: Shot) -> Iterator[float]:
     if result != {"FINISHED"}:
         raise RuntimeError(f"{shot.operator}({shot.properties}) returned {result}")
     yield from redrawn(shot.editor)
-    redo = region_of(shot.editor, "HUD")
+    yield from open_redo_panel(shot.editor)
+
+
+def open_redo_panel(editor: str) -> Iterator[float]:
+    """Open the editor's redo panel with a click on its header, unless it is open."""
+    redo = region_of(editor, "HUD")
     if redo.height <= COLLAPSED_HEADERS * header_pixels():
         left, top, right, bottom = screen_box(redo)
         xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", 1)
-        yield from redrawn(shot.editor)
-        if region_of(shot.editor, "HUD").height <= COLLAPSED_HEADERS * header_pixels():
-            raise RuntimeError(f"the redo panel of {shot.operator} did not open")
+        yield from redrawn(editor)
+        if region_of(editor, "HUD").height <= COLLAPSED_HEADERS * header_pixels():
+            raise RuntimeError(f"the redo panel of {last_operator().bl_idname} did not open")
 
 
-def photograph(shot: Shot, out: Path) -> Iterator[float]:
+def open_shot(shot: Shot) -> Iterator[float]:
+    """An empty file with the shot's scene, its editor maximized, the sidebar at SIDEBAR_WIDTH
+    showing the shot's tab."""
     bpy.ops.wm.read_homefile(use_empty=True)
     yield EVENTS  # the timer's context has no window until the next tick
     shot.setup(bpy.context)
+    # An undo step of its own, as a user's making of the scene would be: Ctrl+Z stops there.
+    bpy.ops.ed.undo_push(message=f"Set up {shot.name}")
     area = max(window().screen.areas, key=lambda area: area.width * area.height)
     area.type = shot.editor
     area.spaces.active.show_region_ui = True
@@ -171,6 +180,10 @@ def photograph(shot: Shot, out: Path) -> Iterator[float]:
     yield from redrawn(shot.editor)
     yield from widen_sidebar(shot.editor)
     yield from choose_tab(shot)
+
+
+def photograph(shot: Shot, out: Path) -> Iterator[float]:
+    yield from open_shot(shot)
     if shot.operator:
         yield from run_operator(shot)
     # Frame what the operator made in the main region (View All), as a user does with Home over it.
@@ -189,6 +202,163 @@ def photograph(shot: Shot, out: Path) -> Iterator[float]:
         subprocess.run(["magick", screen, *crop(left, top, right, top + height), out / f"{shot.name}.png"],
                        check=True)
     print(f"keyrig-gui: {shot.name}.png, {right - left}x{height} px")
+
+
+#: The key the session binds (in the add-on key map, for its own use) to Blender's "Copy Python
+#: Command" of the button under the mouse: how it finds a button by what the button runs.
+COPY_COMMAND = dict(type="F10", value="PRESS", ctrl=True, shift=True)
+#: Pixels between probes when looking for buttons: less than a button's height (20 at scale 1).
+PROBE_STEP = 15
+
+
+def copied_under(x: int, y: int, key: str) -> Iterator[float]:
+    """What ``key`` (a copy shortcut) copies with the mouse over (x, y): the Python command of an
+    operator button (ctrl+shift+F10, COPY_COMMAND), or a field's value (ctrl+c); "" over nothing."""
+    window_manager = bpy.context.window_manager
+    window_manager.clipboard = ""
+    xdotool("mousemove", x, y)
+    yield 0.2
+    xdotool("key", key)
+    yield 0.2
+    return window_manager.clipboard
+
+
+def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = None) -> Iterator[float]:
+    """Probe the region from its top until ``count`` operator buttons whose Python command
+    ``wanted`` accepts are found: {command: (x, y)} in the order they are drawn."""
+    left, top, right, bottom = screen_box(region_of(editor, kind))
+    x = (left + right) // 2 if x is None else x
+    found: dict[str, tuple[int, int]] = {}
+    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP):
+        command = yield from copied_under(x, y, "ctrl+shift+F10")
+        if wanted(command) and command not in found:
+            found[command] = (x, y)
+            if len(found) == count:
+                return found
+    raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
+
+
+def click(x: int, y: int) -> Iterator[float]:
+    xdotool("mousemove", x, y)
+    yield EVENTS
+    xdotool("click", 1)
+    yield EVENTS
+
+
+def keyed_cube(context: bpy.types.Context) -> None:
+    """The issue's scene: a cube keyed at frames 1, 25 and 49 in a 24 fps scene, keys selected."""
+    bpy.ops.mesh.primitive_cube_add()
+    cube = context.view_layer.objects.active
+    cube.name = "Cube"
+    for frame, x in ((1, 0.0), (25, 2.0), (49, 4.0)):
+        cube.location.x = x
+        cube.keyframe_insert("location", index=0, frame=frame)
+    context.scene.render.fps, context.scene.render.fps_base = 24, 1.0
+
+
+def key_frames() -> list[float]:
+    """The cube's key frames, read afresh (undo replaces the data)."""
+    return [key.co.x for key in bpy.data.objects["Cube"].animation_data.action.fcurves[0].keyframe_points]
+
+
+def same_frames(frames: list[float], expected: list[float]) -> bool:
+    return len(frames) == len(expected) and all(abs(a - b) < 1e-4 for a, b in zip(frames, expected))
+
+
+def last_operator() -> bpy.types.Operator:
+    return bpy.context.window_manager.operators[-1]
+
+
+def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[float],
+                       undo: bool = True) -> Iterator[float]:
+    """After a click that should convert fps_from → fps_to: the operator that ran, the keys, then
+    (if ``undo``) Ctrl+Z (the keys as before) and Ctrl+Shift+Z (converted again).  Returns the
+    converted frames."""
+    from bl_ext.user_default.keyrig.core import timing
+
+    operator = last_operator()
+    ran = (operator.bl_idname, round(operator.properties.fps_from, 3), round(operator.properties.fps_to, 3))
+    if ran != ("KEYRIG_OT_retime_fps", round(fps_from, 3), round(fps_to, 3)):
+        raise RuntimeError(f"{label} ran {ran}, not a {fps_from} → {fps_to} fps conversion")
+    factor = float(timing.frame_rate(fps_to) / timing.frame_rate(fps_from))
+    start = bpy.context.scene.frame_start
+    expected = [start + (frame - start) * factor for frame in before]
+    if not same_frames(key_frames(), expected):
+        raise RuntimeError(f"{label}: keys at {key_frames()}, expected {expected}")
+    for keys, frames in (("ctrl+z", before), ("ctrl+shift+z", expected)) if undo else ():
+        xdotool("key", keys)
+        yield 1.0
+        if not same_frames(key_frames(), frames):
+            raise RuntimeError(f"{label}, then {keys}: keys at {key_frames()}, expected {frames}")
+    print(f"keyrig-gui: {label}: {fps_from:g} → {fps_to:g} fps, keys at {[round(f, 3) for f in expected]}"
+          + (", undone and redone" if undo else ""))
+    return expected
+
+
+def frame_rate_trial(out: Path) -> Iterator[float]:
+    """The issue's trial: every frame-rate button in a row, a redo-panel edit, then another
+    button, then the Key menu's entries, each checked on the keys, with Ctrl+Z and Ctrl+Shift+Z."""
+    from bl_ext.user_default.keyrig import preset_library, retime_ui
+
+    editor = "DOPESHEET_EDITOR"
+    yield from open_shot(Shot("frame-rate-trial", editor, keyed_cube))
+    rates = {name: preset_library.load("retime", name).values for name in retime_ui.fps_presets()}
+    found = yield from find_buttons(editor, "UI", lambda command: "keyrig.retime_fps(preset=" in command, len(rates))
+    buttons = {command.split('preset="')[1].split('"')[0]: place for command, place in found.items()}
+    if list(buttons) != list(rates):
+        raise RuntimeError(f"the frame-rate buttons are drawn as {list(buttons)}, not {list(rates)}")
+    frames = key_frames()
+    for name, values in rates.items():
+        yield from click(*buttons[name])
+        frames = yield from checked_conversion(f"button {name!r}", values["fps_from"], values["fps_to"], frames)
+    # A button, its redo panel's To edited to 29.97, then another button: it does its own conversion.
+    first, second = list(rates)[-1], list(rates)[0]
+    yield from click(*buttons[first])
+    frames = yield from checked_conversion(f"button {first!r}", rates[first]["fps_from"], rates[first]["fps_to"],
+                                           frames, undo=False)
+    yield from open_redo_panel(editor)
+    left, top, right, bottom = screen_box(region_of(editor, "HUD"))
+    field = None
+    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP // 2):
+        value = yield from copied_under((left + right) // 2, y, "ctrl+c")
+        if value and abs(float(value) - last_operator().properties.fps_to) < 1e-3:
+            field = ((left + right) // 2, y)
+            break
+    if field is None:
+        raise RuntimeError("no To field in the frame-rate redo panel")
+    before = list(frames)
+    xdotool("mousemove", *field)
+    yield EVENTS
+    xdotool("click", "--repeat", 2, "--delay", 80, 1)
+    yield EVENTS
+    xdotool("key", "ctrl+a", "type", "29.97")
+    xdotool("key", "Return")
+    yield 1.5
+    edited = last_operator().properties
+    if abs(edited.fps_to - 29.97) > 1e-4:
+        raise RuntimeError(f"the redo panel's To reads {edited.fps_to} after typing 29.97")
+    frames = key_frames()
+    print(f"keyrig-gui: redo panel: To edited to 29.97, keys at {[round(f, 3) for f in frames]}")
+    if same_frames(frames, before):
+        raise RuntimeError("editing To in the redo panel did not change the keys")
+    yield from click(*buttons[second])
+    frames = yield from checked_conversion(f"button {second!r} after the redo edit", rates[second]["fps_from"],
+                                           rates[second]["fps_to"], frames)
+    # The Key menu's KeyRig Retime entries (Scale Timing, then the conversions): the menu under the
+    # mouse, an entry chosen with the keys.
+    for index, name in enumerate(rates, start=1):
+        left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
+        xdotool("mousemove", (left + right) // 2, (top + bottom) // 2)
+        yield EVENTS
+        with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region_of(editor, "WINDOW")):
+            bpy.ops.wm.call_menu(name=retime_ui.KEYRIG_MT_retime.bl_idname)
+        yield EVENTS
+        # Blender opens a menu at the entry chosen last: Home goes to the first one.
+        xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
+        yield 1.0
+        frames = yield from checked_conversion(f"Key menu entry {name!r}", rates[name]["fps_from"],
+                                               rates[name]["fps_to"], frames)
+    capture(out / "frame-rate-trial.png")
 
 
 def crop(left: int, top: int, right: int, bottom: int) -> list[str]:
@@ -221,6 +391,12 @@ def session(out: Path) -> Iterator[float]:
     xdotool("key", "Escape")  # the splash screen
     for shot in SHOTS:
         yield from photograph(shot, out)
+    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new("User Interface")
+    copy_command = keymap.keymap_items.new("ui.copy_python_command_button", **COPY_COMMAND)
+    try:
+        yield from frame_rate_trial(out)
+    finally:
+        keymap.keymap_items.remove(copy_command)
     print("keyrig-gui: done")
     yield 0.1
     yield from quit_blender()
