@@ -183,6 +183,17 @@ def _selected(context: bpy.types.Context, target: str) -> list[bpy.types.Object]
     return objects
 
 
+def _keep_targets_active(context: bpy.types.Context, targets: list[bpy.types.Object]) -> None:
+    """After an FFD's cage is removed: its targets selected and the last one active, so the
+    Properties editor stays on the object worked on instead of jumping to the Scene tab."""
+    layer = context.view_layer
+    shown = [obj for obj in targets if layer.objects.get(obj.name) == obj]
+    for obj in shown:
+        obj.select_set(True)
+    if shown:
+        layer.objects.active = shown[-1]
+
+
 def rigs(context: bpy.types.Context, target: str, modifier: str = "") -> list[ffd_rig.Rig]:
     """The FFD rigs an operator acts on: the named or selected objects' KeyRig FFD modifiers, a
     cage standing for its targets. Refuses when there is none."""
@@ -279,8 +290,12 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
         cages = []
         for obj, lattice in plans:
             cages.append(ffd_rig.add_cage(context, obj, lattice))
-            ffd_rig.add_modifier(obj, lattice, cages[-1], self.strength, self.outside == "EXTRAPOLATE",
-                                 self.vertex_group)
+            modifier = ffd_rig.add_modifier(obj, lattice, cages[-1], self.strength, self.outside == "EXTRAPOLATE",
+                                            self.vertex_group)
+            index = list(obj.modifiers).index(modifier)
+            if index + 1 < len(obj.modifiers):
+                notes.append(f"on '{obj.name}' it goes before '{obj.modifiers[index + 1].name}', so it deforms "
+                             "the mesh itself, not what that modifier makes of it")
         for obj in context.view_layer.objects:
             obj.select_set(False)
         for cage in cages:
@@ -452,6 +467,7 @@ class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
             notes += self.own_mesh(rig)
             ffd_rig.write_positions(rig.obj.data, positions)
             ffd_rig.remove_rig(rig)
+        _keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
         return f"Applied the FFD to {names}{notes}"
 
@@ -484,6 +500,8 @@ class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
             if not self.keep_modifier:
                 ffd_rig.remove_rig(rig)
             rig.obj.data.update()
+        if not self.keep_modifier:
+            _keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
         return f"Baked the FFD of {names} to the shape key '{self.name}'{notes}"
 
@@ -502,6 +520,7 @@ class KEYRIG_OT_ffd_remove(_FFDOperator, bpy.types.Operator):
         for rig in work:
             _check_editable(rig.obj)
         removed = [ffd_rig.remove_rig(rig, self.keep_cage) for rig in work]
+        _keep_targets_active(context, [rig.obj for rig in work])
         cages = [name for name in removed if name]
         names = ", ".join(f"'{rig.obj.name}'" for rig in work)
         return f"Removed the FFD from {names}" + (f" and its cage {', '.join(cages)}" if cages else "")

@@ -285,11 +285,33 @@ def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.
     return cage
 
 
+#: Modifiers a deformer goes before, as riggers stack them: those that generate geometry (a
+#: Subdivision's vertices are not the mesh the cage was fitted to) and those that simulate it.
+STACK_AFTER = frozenset((
+    "ARRAY", "BEVEL", "BOOLEAN", "BUILD", "DECIMATE", "EDGE_SPLIT", "MASK", "MIRROR", "MESH_TO_VOLUME",
+    "MULTIRES", "REMESH", "SCREW", "SKIN", "SOLIDIFY", "SUBSURF", "TRIANGULATE", "VOLUME_TO_MESH", "WELD",
+    "WIREFRAME", "CLOTH", "COLLISION", "DYNAMIC_PAINT", "EXPLODE", "FLUID", "OCEAN", "PARTICLE_INSTANCE",
+    "PARTICLE_SYSTEM", "SOFT_BODY", "SURFACE",
+))
+
+
+def stack_index(target: bpy.types.Object) -> int:
+    """Where a new FFD goes in `target`'s stack: before the first modifier that generates or
+    simulates geometry (any Geometry Nodes modifier but a KeyRig FFD counts as generating), after
+    every deformer above it; at the end if there is none."""
+    for index, modifier in enumerate(target.modifiers):
+        if modifier.type in STACK_AFTER or (modifier.type == "NODES" and not is_ffd(modifier)):
+            return index
+    return len(target.modifiers)
+
+
 def add_modifier(target: bpy.types.Object, lattice: ffd.Lattice, cage: bpy.types.Object,
                  strength: float, extrapolate: bool, vertex_group: str) -> bpy.types.Modifier:
-    """The "KeyRig FFD" Geometry Nodes modifier on `target`, its group shared with every FFD of
-    the same degrees and basis."""
+    """The "KeyRig FFD" Geometry Nodes modifier on `target` at ``stack_index``, its group shared
+    with every FFD of the same degrees and basis."""
+    index = stack_index(target)
     modifier = target.modifiers.new(MODIFIER_NAME, "NODES")
+    target.modifiers.move(len(target.modifiers) - 1, index)
     tree = ffd_nodes.modifier_tree(lattice.basis, lattice.degrees)
     modifier.node_group = tree
     set_frame(modifier, lattice)
