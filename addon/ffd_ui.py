@@ -132,5 +132,34 @@ class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
         _draw_new(self.layout, settings)
 
 
-CLASSES = (KEYRIG_PG_ffd, preset_library.menu(PRESETS), KEYRIG_PT_view_3d_ffd)
-register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_ffd", KEYRIG_PG_ffd, "KeyRig FFD")
+class KEYRIG_MT_object_ffd(bpy.types.Menu):
+    """KeyRig's FFD commands, in the 3D Viewport's Object menu (and so in F3 search)"""
+
+    bl_idname = "KEYRIG_MT_object_ffd"
+    bl_label = "KeyRig FFD"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        layout.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
+        layout.separator()
+        for operator in (KEYRIG_OT_ffd_reset, KEYRIG_OT_ffd_apply, KEYRIG_OT_ffd_bake_shape_key, KEYRIG_OT_ffd_remove):
+            layout.operator(operator.bl_idname)
+
+
+def _draw_object_menu(self, context: bpy.types.Context) -> None:
+    self.layout.separator()
+    self.layout.menu(KEYRIG_MT_object_ffd.bl_idname)
+
+
+CLASSES = (KEYRIG_PG_ffd, preset_library.menu(PRESETS), KEYRIG_PT_view_3d_ffd, KEYRIG_MT_object_ffd)
+_register, _unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_ffd", KEYRIG_PG_ffd, "KeyRig FFD")
+
+
+def register() -> None:
+    _register()
+    bpy.types.VIEW3D_MT_object.append(_draw_object_menu)
+
+
+def unregister() -> None:
+    bpy.types.VIEW3D_MT_object.remove(_draw_object_menu)
+    _unregister()
