@@ -70,6 +70,7 @@ TANGENT_UNITS = ("SLOPE", "ANGLE")
 EASES = ("IN", "OUT", "IN_OUT")
 EASE_SHAPES = ("CUBIC", "SINE")
 STEPS = ("CURRENT", "NEXT")
+BSPLINE_KNOTS = ("KEY_FRAMES", "UNIFORM")
 
 #: Blender's fcurve.evaluate returns a key's own value within this many frames of it.
 KEY_SNAP = 1e-4
@@ -88,6 +89,10 @@ CLAMP_TOLERANCE = 1e-6
 
 #: PERIODIC accepts first and last values this close, relative to the curve's value range.
 PERIODIC_TOLERANCE = 1e-9
+
+#: A B-spline joint with one handle longer than this many times the other is written FREE, not
+#: ALIGNED (see _plan_bspline): the float32 error it then escapes grows with the ratio.
+_ALIGNED_LENGTH_RATIO = 16.0
 
 #: Incoming and outgoing slopes this close (relatively) are one slope: the key gets ALIGNED.
 _SAME_SLOPE = 1e-12
@@ -195,6 +200,9 @@ class Options:
     """EASE CUBIC: flat handles are strength·h/2 long, in [0, 1]; 2/3 gives h/3, smoothstep."""
     step: str = "CURRENT"
     """STEPPED: CURRENT holds each key's value; NEXT shows the next key's value right after it."""
+    bspline_knots: str = "KEY_FRAMES"
+    """BSPLINE: KEY_FRAMES (knots at the key frames: keys keep their frames, values move) or
+    UNIFORM (the keys as 2-D control points of a uniform B-spline: frames move, keys are added)."""
     tangent_type: str = "CUSTOM"
     """TANGENT: CUSTOM (the slopes below) or Maya's FLAT, LINEAR, SPLINE, CLAMPED, PLATEAU."""
     tangent_unit: str = "SLOPE"
@@ -221,6 +229,7 @@ class Options:
         checks.choice(self.ease, "ease", EASES)
         checks.choice(self.ease_shape, "ease_shape", EASE_SHAPES)
         checks.choice(self.step, "step", STEPS)
+        checks.choice(self.bspline_knots, "bspline_knots", BSPLINE_KNOTS)
         checks.choice(self.tangent_type, "tangent_type", TANGENT_TYPES)
         checks.choice(self.tangent_unit, "tangent_unit", TANGENT_UNITS)
         for name in ("tangent_in", "tangent_out"):
@@ -749,6 +758,75 @@ def _bspline(times: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndar
     return joints, handle_left, handle_right
 
 
+def _schoenberg(times: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """schoenberg_keys of curves already checked, (..., n) with n >= 2."""
+    count = times.shape[-1]
+    first, last = times[..., :1], times[..., -1:]
+    # Clamped knots t₀⁴ t₁ … t_{n−2} t_{n−1}⁴: n + 6 of them, n + 2 control values.
+    knots = np.concatenate([first, first, first, times, last, last, last], axis=-1)
+    greville = (knots[..., 1 : count + 3] + knots[..., 2 : count + 4] + knots[..., 3 : count + 5]) / 3.0
+    # Control value i is the key polygon at Greville abscissa i. Abscissae 0, 1 lie on the first
+    # segment and n, n + 1 on the last; abscissa i in between averages keys i − 2..i, so it lies
+    # on segment i − 2 or i − 1.
+    middle = np.arange(count - 2)
+    inner = np.where(greville[..., 2:count] <= times[..., 1 : count - 1], middle, middle + 1)
+    ends = np.zeros(times.shape[:-1] + (2,), dtype=int)
+    segment = np.concatenate([ends, inner, ends + count - 2], axis=-1)
+    start = np.take_along_axis(times, segment, axis=-1)
+    stop = np.take_along_axis(times, segment + 1, axis=-1)
+    low = np.take_along_axis(values, segment, axis=-1)
+    high = np.take_along_axis(values, segment + 1, axis=-1)
+    control = low + (greville - start) / (stop - start) * (high - low)
+
+    def knot(shift: int) -> np.ndarray:
+        """u_{j+shift} for the knot span j of every segment k (j = k + 3: u_j = t_k)."""
+        return knots[..., 3 + shift : 3 + shift + count - 1]
+
+    def blossom(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray) -> np.ndarray:
+        """The polar form b(x1, x2, x3) of every segment: de Boor's algorithm, level r at x_r."""
+        level = [control[..., m : m + count - 1] for m in range(4)]
+        for depth, x in enumerate((x1, x2, x3), start=1):
+            shifts = range(depth - 3, 1)
+            weights = [(x - knot(q)) / (knot(q + 4 - depth) - knot(q)) for q in shifts]
+            level = [(1.0 - w) * below + w * above for w, below, above in zip(weights, level[:-1], level[1:])]
+        return level[0]
+
+    begin, end = knot(0), knot(1)
+    # The segment's Bézier values; in frame its Bézier points are the thirds (the blossom of t).
+    b0, b1 = blossom(begin, begin, begin), blossom(begin, begin, end)
+    b2, b3 = blossom(begin, end, end), blossom(end, end, end)
+    third = (end - begin) / 3.0
+    key_values = np.concatenate([b0, b3[..., -1:]], axis=-1)
+    # The clamped ends interpolate the end keys: exactly, not to a rounding of the blossoms.
+    key_values[..., 0], key_values[..., -1] = values[..., 0], values[..., -1]
+    co = np.stack([times, key_values], axis=-1)
+    right = np.stack([begin + third, b1], axis=-1)
+    left = np.stack([end - third, b2], axis=-1)
+    # Outward handles continue the end segments' tangents, as long as the inward ones.
+    outward_left = 2.0 * co[..., :1, :] - right[..., :1, :]
+    outward_right = 2.0 * co[..., -1:, :] - left[..., -1:, :]
+    handle_left = np.concatenate([outward_left, left], axis=-2)
+    handle_right = np.concatenate([right, outward_right], axis=-2)
+    return co, handle_left, handle_right
+
+
+def schoenberg_keys(
+    times: np.ndarray, values: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """BSPLINE with knots at the key frames: Schoenberg's variation-diminishing spline, the cubic
+    B-spline s(t) = Σ c_i N_i(t) on the clamped knots t₀⁴ t₁ … t_{n−2} t_{n−1}⁴ whose control
+    values c_i are the key polygon (piecewise linear through the keys) at the Greville abscissae
+    ξ_i = (u_{i+1} + u_{i+2} + u_{i+3})/3 (de Boor, A Practical Guide to Splines, ch. XI). It is C2,
+    passes through the end keys, reproduces straight lines, and never has more wiggles than the
+    keys (no overshoot past a monotone run, convex keys stay convex); with even spacing the
+    interior values are (v_{k−1} + 4v_k + v_{k+1})/6. Each knot span is one cubic in frame, so
+    it is exact as Bézier keys ON THE SAME FRAMES with handles at thirds of each segment, their
+    values the segment's blossoms b(t_k, t_k, t_{k+1}) and b(t_k, t_{k+1}, t_{k+1}): returns
+    (co, handle_left, handle_right), each (..., n, 2), frames unchanged. The end keys' outward
+    handles continue the end tangents."""
+    return _schoenberg(*_curves(times, values))
+
+
 def bspline_keys(
     times: np.ndarray, values: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1027,22 +1105,6 @@ def _shortened_note(count: int) -> list[str]:
     return [f"shortened {count} handles that would have overlapped a neighbour's in time"]
 
 
-def _automatic_neighbours_note(keys: Keys, neighbours: np.ndarray) -> list[str]:
-    """A note when unselected keys next to inserted keys have handles Blender recomputes."""
-    neighbours = np.unique(neighbours[(neighbours >= 0) & (neighbours < len(keys.co))])
-    neighbours = neighbours[~keys.select[neighbours]]
-    automatic = np.isin(keys.handle_left_type[neighbours], AUTOMATIC_HANDLES) | np.isin(
-        keys.handle_right_type[neighbours], AUTOMATIC_HANDLES
-    )
-    if not automatic.any():
-        return []
-    return [
-        "Blender recomputes the automatic handles of the unselected keys at frames "
-        f"{_frames_text(keys.co[neighbours[automatic], 0])} against their new neighbours, which "
-        "reshapes their segments; set those handles to Free or Aligned first to keep them"
-    ]
-
-
 def _lone_keys_note(keys: Keys, starts: np.ndarray, lengths: np.ndarray, mode: str) -> list[str]:
     lone = starts[lengths == 1]
     if not len(lone):
@@ -1124,6 +1186,37 @@ def _plan_natural(keys: Keys, options: Options) -> Result:
 
 
 def _plan_bspline(keys: Keys, options: Options) -> Result:
+    if options.bspline_knots == "UNIFORM":
+        return _plan_uniform_bspline(keys)
+    times, values = keys.co[:, 0], keys.co[:, 1]
+    starts, lengths = _runs(keys.select)
+    out = keys.copy()
+    solved = np.zeros(len(times), dtype=bool)
+    for length in np.unique(lengths[lengths >= 2]):
+        index = starts[lengths == length][:, None] + np.arange(length)
+        out.co[index], out.handle_left[index], out.handle_right[index] = _schoenberg(times[index], values[index])
+        solved[index] = True
+    # Every joint of a C2 spline has collinear handles, so ALIGNED, except where one handle is
+    # far longer than the other: Blender re-aligns one ALIGNED handle to the other's direction
+    # (the left to the right, or the right to a selected left), and float32 knows the short
+    # one's direction only to its value's precision over its length.
+    left_length = out.co[:, 0] - out.handle_left[:, 0]
+    right_length = out.handle_right[:, 0] - out.co[:, 0]
+    longer, shorter = np.maximum(left_length, right_length), np.minimum(left_length, right_length)
+    aligned = solved & (longer <= _ALIGNED_LENGTH_RATIO * shorter)
+    out.handle_left_type[solved] = out.handle_right_type[solved] = HANDLE_FREE
+    out.handle_left_type[aligned] = out.handle_right_type[aligned] = HANDLE_ALIGNED
+    out.interpolation[solved] = INTERPOLATION_BEZIER
+    shortened = _separate_handles(out, solved, solved)
+    notes = _lone_keys_note(keys, starts, lengths, "BSPLINE")
+    moved = int(np.count_nonzero(out.co[solved, 1] != values[solved]))
+    if moved:
+        notes.append(f"the B-spline approximates: {moved} keys between the run ends moved in value onto it, "
+                     "each on its own frame")
+    return Result(out, int(solved.sum()), 0, notes + _shortened_note(shortened))
+
+
+def _plan_uniform_bspline(keys: Keys) -> Result:
     times, values = keys.co[:, 0], keys.co[:, 1]
     starts, lengths = _runs(keys.select)
     # Two selected keys span a straight line: only their handles change, along it.
@@ -1147,17 +1240,7 @@ def _plan_bspline(keys: Keys, options: Options) -> Result:
         index = group[:, None] + np.arange(length)
         co, handle_left, handle_right = _bspline(times[index], values[index])
         target = offsets[group][:, None] + np.arange(length + 2)
-        # Outward handles follow the end chords at a third of the real neighbouring segment.
-        for edge, neighbour, inner, handles, sign in (
-            (0, group - 1, group + 1, handle_left, -1.0),
-            (-1, group + length, group + length - 2, handle_right, 1.0),
-        ):
-            real = (neighbour >= 0) & (neighbour < len(times))
-            end_key = index[real, edge]
-            third = np.abs(times[neighbour[real]] - times[end_key]) / 3.0
-            slope = (values[inner[real]] - values[end_key]) / (times[inner[real]] - times[end_key])
-            handles[real, edge, 0] = times[end_key] + sign * third
-            handles[real, edge, 1] = values[end_key] + sign * third * slope
+        # An end facing an unselected key keeps its outward handle (_kept_outside).
         out.co[target] = co
         out.handle_left[target] = handle_left
         out.handle_right[target] = handle_right
@@ -1202,7 +1285,8 @@ def _plan_stepped(keys: Keys, options: Options) -> Result:
         out.interpolation[mask] = INTERPOLATION_CONSTANT
         return Result(out, int(mask.sum()), 0, [])
     times, values = keys.co[:, 0], keys.co[:, 1]
-    held = np.flatnonzero(mask[:-1])
+    # The segments between two selected keys; one that reaches an unselected key stays as it is.
+    held = np.flatnonzero(mask[:-1] & mask[1:])
     counts = np.ones(len(times), dtype=int)
     counts[held] = 2
     out = _repeat(keys, counts)
@@ -1242,13 +1326,14 @@ def _plan_stepped(keys: Keys, options: Options) -> Result:
             "next', so the key's own value shows only on its frame and from the next whole frame "
             "on the curve shows the next key's value"
         )
-    notes += _automatic_neighbours_note(keys, held + 1) + _shortened_note(shortened)
+    notes += _shortened_note(shortened)
     return Result(out, int(mask.sum()), len(held), notes)
 
 
 def _plan_ease(keys: Keys, options: Options) -> Result:
     out = keys.copy()
-    eased = np.flatnonzero(keys.select[:-1])
+    # The segments between two selected keys; one that reaches an unselected key stays as it is.
+    eased = np.flatnonzero(keys.select[:-1] & keys.select[1:])
     if options.ease_shape == "SINE":
         # Blender evaluates Penner's sine itself: interpolation and easing say it all.
         easing = {"IN": EASING_EASE_IN, "OUT": EASING_EASE_OUT, "IN_OUT": EASING_EASE_IN_OUT}
@@ -1267,9 +1352,8 @@ def _plan_ease(keys: Keys, options: Options) -> Result:
     right_slope[eased] = 0.0 if slow_start else chords[eased]
     right_length[eased] = options.strength * h / 2.0 if slow_start else h / 3.0
     ends = eased + 1
-    reachable = keys.select[ends]
-    left_slope[ends[reachable]] = 0.0 if slow_end else chords[eased[reachable]]
-    left_length[ends[reachable]] = (options.strength / 2.0 if slow_end else 1 / 3) * h[reachable]
+    left_slope[ends] = 0.0 if slow_end else chords[eased]
+    left_length[ends] = (options.strength / 2.0 if slow_end else 1 / 3) * h
     right_written, left_written = ~np.isnan(right_slope), ~np.isnan(left_slope)
     out.handle_right[right_written] = np.stack(
         [times + right_length, values + np.nan_to_num(right_slope) * right_length], axis=-1
@@ -1285,15 +1369,7 @@ def _plan_ease(keys: Keys, options: Options) -> Result:
     types = np.where(both, unified, HANDLE_FREE)
     out.handle_left_type[touched] = out.handle_right_type[touched] = types[touched]
     shortened = _separate_handles(out, left_written, right_written)
-    notes = []
-    unreached = eased[~reachable]
-    if len(unreached):
-        notes.append(
-            f"the segments starting at frames {_frames_text(times[unreached])} end at unselected "
-            "keys, whose handles were left as they are, so only their start was eased; select the "
-            "end keys too to ease both sides"
-        )
-    return Result(out, int(touched.sum()), 0, notes + _shortened_note(shortened))
+    return Result(out, int(touched.sum()), 0, _shortened_note(shortened))
 
 
 _PLANNERS: dict[str, Callable[[Keys, Options], Result]] = {
@@ -1314,12 +1390,16 @@ def plan(mode: str, keys: Keys, options: Options | None = None) -> Result:
     written (the operator's "all or nothing"); the input keys are never modified.
 
     Modes: CATMULL_ROM (cardinal with options.tension), NATURAL (C2 spline, options.natural_end),
-    MONOTONE (no overshoot), TCB (Kochanek–Bartels), BSPLINE (approximating, adds 2 keys per run),
-    LINEAR, STEPPED (options.step), EASE (options.ease, ease_shape, strength) and TANGENT
-    (options.tangent_type, or CUSTOM tangents and weights). Only selected keys change: their
-    handles, handle types and the interpolation/easing of the segment starting at them; unselected
-    keys stay bit-identical. Local modes use the real neighbouring keys, selected or not; NATURAL
-    and BSPLINE solve each run of consecutive selected keys as its own curve. Cubic modes write
+    MONOTONE (no overshoot), TCB (Kochanek–Bartels), BSPLINE (approximating, C2: by default knots
+    at the key frames, so keys keep their frames and only values move; options.bspline_knots
+    UNIFORM moves frames and adds 2 keys per run), LINEAR, STEPPED (options.step), EASE
+    (options.ease, ease_shape, strength) and TANGENT (options.tangent_type, or CUSTOM tangents and
+    weights). Only selected keys change: their handles, handle types and the interpolation/easing
+    of the segment starting at them; unselected keys stay bit-identical. A segment changes only
+    when both its keys are selected: one reaching an unselected key evaluates exactly as before
+    (the boundary key keeps that side, FREE where its sides no longer share a slope), so a lone
+    selected key keeps everything. Local modes use the real neighbouring keys, selected or not;
+    NATURAL and BSPLINE solve each run of consecutive selected keys as its own curve. Cubic modes write
     interpolation BEZIER with FREE handles (ALIGNED where the key's two slopes agree), never
     handles Blender would recompute, and never handles overlapping in time. ValueError, naming the
     argument, for bad keys (fewer than 2, non-finite, frames not strictly increasing), an unknown
@@ -1341,7 +1421,58 @@ def _plan_checked(mode: str, keys: Keys, options: Options) -> Result:
     """plan() of keys that _checked has validated."""
     if not keys.select.any():
         return Result(keys, 0, 0, ["no keys selected: nothing to change"])
-    return _PLANNERS[mode](keys, options)
+    return _kept_outside(mode, keys, _PLANNERS[mode](keys, options))
+
+
+#: The modes whose planners count every selected key as changed, lone ones too.
+_COUNTS_EVERY_SELECTED_KEY = ("CATMULL_ROM", "MONOTONE", "TCB", "TANGENT", "LINEAR", "STEPPED")
+
+#: Handle types Blender recomputes from the neighbouring keys.
+_RECOMPUTED_HANDLES = (HANDLE_AUTO, HANDLE_VECTOR, HANDLE_AUTO_CLAMPED)
+
+
+def _kept_outside(mode: str, keys: Keys, result: Result) -> Result:
+    """The rule of every mode: a segment changes only when both its keys are selected. A
+    selection's first key keeps its left handle when an unselected key comes before it, its last
+    key its right handle, interpolation and easing when one comes after it, so the segments
+    reaching unselected keys evaluate exactly as before; a boundary key whose two sides no longer
+    share a slope turns FREE. A lone selected key between unselected ones keeps everything."""
+    select = keys.select
+    after = np.concatenate([~select[1:], [False]])
+    before = np.concatenate([[False], ~select[:-1]])
+    first, last = select & before, select & after
+    if not (first.any() or last.any()):
+        return result
+    out = result.keys
+    # Every mode keeps each selection's end keys on their frames; inserted keys lie elsewhere.
+    where = np.searchsorted(out.co[:, 0], keys.co[:, 0])
+    out.handle_left[where[first]] = keys.handle_left[first]
+    out.handle_right[where[last]] = keys.handle_right[last]
+    out.interpolation[where[last]] = keys.interpolation[last]
+    out.easing[where[last]] = keys.easing[last]
+    lone = first & last
+    out.handle_left_type[where[lone]] = keys.handle_left_type[lone]
+    out.handle_right_type[where[lone]] = keys.handle_right_type[lone]
+    edge = (first | last) & ~lone
+    target = where[edge]
+    kept_type = np.where(first[edge], keys.handle_left_type[edge], keys.handle_right_type[edge])
+    co, left, right = out.co[target], out.handle_left[target], out.handle_right[target]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope_in = (co[:, 1] - left[:, 1]) / (co[:, 0] - left[:, 0])
+        slope_out = (right[:, 1] - co[:, 1]) / (right[:, 0] - co[:, 0])
+    shared = np.isfinite(slope_in) & np.isfinite(slope_out)
+    types = np.where(shared, _handle_types(np.nan_to_num(slope_in), np.nan_to_num(slope_out)), HANDLE_FREE)
+    # A kept automatic handle is frozen where it is: Blender would recompute it against the new side.
+    types = np.where(np.isin(kept_type, _RECOMPUTED_HANDLES), HANDLE_FREE, types)
+    out.handle_left_type[target] = out.handle_right_type[target] = types
+    notes, changed = list(result.notes), result.changed_keys
+    # NATURAL and BSPLINE solve runs of selected keys, and say so of lone keys themselves.
+    if lone.any() and mode not in ("NATURAL", "BSPLINE"):
+        notes.append(f"left unchanged the lone selected keys at frames {_frames_text(keys.co[lone, 0])}: both "
+                     "their segments reach unselected keys (select both keys of a segment to change it)")
+    if mode in _COUNTS_EVERY_SELECTED_KEY:
+        changed -= int(lone.sum())
+    return Result(out, changed, result.added_keys, notes)
 
 
 #: The modes whose slopes come from each key's real neighbours, selected or not (_curve_sides).
@@ -1394,7 +1525,8 @@ def _plan_stacked(mode: str, checked: list[Keys], options: Options) -> list[Resu
             co = np.stack([checked[index].co for index in chunk])
             sides = _curve_sides(mode, co[..., 0], co[..., 1], options)
             for row, index in enumerate(chunk.tolist()):
-                results[index] = finish(checked[index], tuple(part[row] for part in sides))
+                keys = checked[index]
+                results[index] = _kept_outside(mode, keys, finish(keys, tuple(part[row] for part in sides)))
     return [
         results[index] if index in results else _plan_checked(mode, keys, options)
         for index, keys in enumerate(checked)

@@ -535,7 +535,7 @@ def test_bspline_handles_are_the_inner_bezier_points_at_thirds_of_the_control_po
 
 
 def test_bspline_keys_reproduce_the_bspline_curve_of_the_tripled_knot_polygon():
-    result = ip.plan("BSPLINE", make_keys(values=WAVE), ip.Options())
+    result = ip.plan("BSPLINE", make_keys(values=WAVE), ip.Options(bspline_knots="UNIFORM"))
     assert result.added_keys == 2 and len(result.keys.co) == 8
     assert any("added 2 keys" in note for note in result.notes)
     points = [(F(t), F(v)) for t, v in zip(FRAMES, WAVE)]
@@ -546,6 +546,83 @@ def test_bspline_keys_reproduce_the_bspline_curve_of_the_tripled_knot_polygon():
             frame, value = curve.evaluate(polygon[s : s + 4], u)
             actual = ip.evaluate(result.keys, [float(frame)])[0]
             assert actual == pytest.approx(float(value), abs=1e-11), f"segment {s}, u = {u}"
+
+
+def cox_de_boor(knots, coefficients, t):
+    """Σ c_i N_i,3(t) by the Cox–de Boor recursion in exact fractions (right-open spans, the last
+    span closed), independent of the module's blossoms."""
+    def basis_function(i, degree):
+        if degree == 0:
+            last = knots[i + 1] == knots[-1] and knots[i] < knots[i + 1]
+            return F(1) if knots[i] <= t < knots[i + 1] or (last and t == knots[-1]) else F(0)
+        total = F(0)
+        if knots[i + degree] != knots[i]:
+            total += (t - knots[i]) / (knots[i + degree] - knots[i]) * basis_function(i, degree - 1)
+        if knots[i + degree + 1] != knots[i + 1]:
+            total += (knots[i + degree + 1] - t) / (knots[i + degree + 1] - knots[i + 1]) * basis_function(i + 1, degree - 1)
+        return total
+    return sum(c * basis_function(i, 3) for i, c in enumerate(coefficients))
+
+
+def schoenberg_reference(frames, values, t):
+    """The variation-diminishing spline at t, from its definition: clamped knots at the frames,
+    control values the key polygon at the Greville abscissae."""
+    frames, values = [F(x) for x in frames], [F(v) for v in values]
+    knots = [frames[0]] * 3 + frames + [frames[-1]] * 3
+    greville = [sum(knots[i + 1 : i + 4]) / 3 for i in range(len(frames) + 2)]
+
+    def polygon(x):
+        k = max(j for j in range(len(frames) - 1) if frames[j] <= x)
+        return values[k] + (x - frames[k]) / (frames[k + 1] - frames[k]) * (values[k + 1] - values[k])
+    return cox_de_boor(knots, [polygon(x) for x in greville], F(t))
+
+
+def test_bspline_keeps_every_key_on_its_frame_and_is_the_schoenberg_spline():
+    keys = make_keys(values=WAVE)
+    result = ip.plan("BSPLINE", keys, ip.Options())
+    assert result.added_keys == 0 and np.array_equal(result.keys.co[:, 0], FRAMES)
+    assert any("4 keys between the run ends moved in value onto it, each on its own frame" in note
+               for note in result.notes)
+    # The ends stay; the Bézier keys evaluate as the B-spline's own definition everywhere.
+    assert result.keys.co[0, 1] == WAVE[0] and result.keys.co[-1, 1] == WAVE[-1]
+    samples = dense_frames(FRAMES, 7)
+    expected = [float(schoenberg_reference(FRAMES, WAVE, F(t))) for t in samples]
+    assert_close(ip.evaluate(result.keys, samples), expected, 3.0, 1e-12)
+    assert np.all(result.keys.handle_left_type == ip.HANDLE_ALIGNED)
+
+
+def test_bspline_with_knots_at_the_keys_is_c2_at_every_key():
+    frames, values = random_curves(1, 9, seed=3)
+    co, left, right = ip.schoenberg_keys(frames[0], values[0])
+    h = np.diff(co[:, 0])
+    # Second derivative of each Bézier segment at its two ends, in value per frame².
+    b0, b1, b2, b3 = co[:-1, 1], right[:-1, 1], left[1:, 1], co[1:, 1]
+    at_start = 6.0 * (b2 - 2.0 * b1 + b0) / h**2
+    at_end = 6.0 * (b3 - 2.0 * b2 + b1) / h**2
+    assert_close(at_end[:-1], at_start[1:], float(np.abs(at_start).max()), 1e-11)
+    incoming = (co[:, 1] - left[:, 1]) / (co[:, 0] - left[:, 0])
+    outgoing = (right[:, 1] - co[:, 1]) / (right[:, 0] - co[:, 0])
+    assert_close(incoming[1:-1], outgoing[1:-1], float(np.abs(outgoing).max()), 1e-12)
+    assert np.allclose(right[:-1, 0], co[:-1, 0] + h / 3) and np.allclose(left[1:, 0], co[1:, 0] - h / 3)
+
+
+def test_bspline_with_knots_at_the_keys_keeps_lines_and_never_overshoots():
+    frames = np.array([1.0, 2.0, 7.0, 8.0, 15.0, 30.0])
+    co, _, _ = ip.schoenberg_keys(frames, 3.0 - 0.5 * frames)
+    assert_close(co[:, 1], 3.0 - 0.5 * frames, 10.0, 1e-13)
+    rising = np.array([0.0, 0.1, 5.0, 5.2, 9.0, 9.5])
+    result = ip.plan("BSPLINE", make_keys(frames, rising), ip.Options())
+    curve = ip.evaluate(result.keys, dense_frames(frames, 50))
+    assert np.all(np.diff(curve) >= -1e-12) and curve.min() >= 0.0 and curve.max() <= 9.5
+
+
+def test_bspline_with_knots_at_the_keys_broadcasts_over_stacks():
+    frames, values = random_curves(4, 6, seed=7)
+    co, left, right = ip.schoenberg_keys(frames, values)
+    assert co.shape == left.shape == right.shape == (4, 6, 2)
+    for row in range(4):
+        one = ip.schoenberg_keys(frames[row], values[row])
+        assert all(np.array_equal(a[row], b) for a, b in zip((co, left, right), one))
 
 
 def test_bspline_of_two_keys_is_their_straight_line():
@@ -757,24 +834,19 @@ def test_custom_tangent_weights_set_handle_lengths_and_overlaps_are_shortened():
     assert any("shortened 10 handles" in note for note in result.notes)
 
 
-def test_a_handle_beside_an_unselected_long_handle_ends_where_that_one_does():
+def test_lone_selected_keys_keep_both_segments_that_reach_unselected_keys():
     keys = make_keys(values=WAVE, select=[0, 0, 1, 0, 1, 0])
-    # Key 3's left handle reaches 0.8 back into segment 2 (5.5 → 11) and key 3's right handle 0.8
-    # into segment 3 (11 → 12); keys 2 and 4 get Catmull-Rom handles at a third.
+    # Key 3's handles reach 0.8 into its segments: a new third beside them would overlap.
     keys.handle_left[3] = (11.0 - 0.8 * 5.5, 3.0)
     keys.handle_right[3] = (11.0 + 0.8, 3.0)
     keys.handle_right[2] = (5.5 + 0.1, 2.5)
     keys.handle_left[4] = (12.0 - 0.1, 0.25)
     assert_no_overlap(keys)
-    result = ip.plan("CATMULL_ROM", keys, ip.Options())
-    slopes = ip.catmull_rom_slopes(FRAMES, WAVE)
-    new = result.keys
-    assert new.handle_right[2, 0] == pytest.approx(11.0 - 0.8 * 5.5)  # from 5.5/3 down to 0.2·5.5
-    assert new.handle_left[4, 0] == pytest.approx(11.8)  # shortened from 1/3 to 0.2
-    incoming, outgoing = slopes_of(new)
-    assert outgoing[2] == pytest.approx(slopes[2]) and incoming[4] == pytest.approx(slopes[4])
-    assert_unchanged(keys, new, [3], [3])
-    assert any("shortened 2 handles" in note for note in result.notes)
+    for mode, options in MODE_CASES:
+        result = ip.plan(mode, keys, options)
+        assert_unchanged(keys, result.keys, slice(None), slice(None))
+        assert result.changed_keys == 0 and result.added_keys == 0, mode
+        assert any("lone selected keys at frames 5.5, 12" in note for note in result.notes), mode
 
 
 # --- ease, linear, stepped ----------------------------------------------------------------------
@@ -838,13 +910,14 @@ def test_cubic_ease_handles_are_flat_on_eased_sides_and_along_the_chord_elsewher
     assert np.all(result.handle_right_type[1:-1] == expected_type)
 
 
-def test_cubic_ease_into_an_unselected_key_eases_only_the_start():
+def test_ease_changes_only_segments_between_two_selected_keys():
     keys = make_keys(values=WAVE, select=[0, 1, 0, 0, 1, 1])
     result = ip.plan("EASE", keys, ip.Options(ease="IN_OUT"))
-    assert_unchanged(keys, result.keys, [0, 2, 3], [0, 2, 3])
-    assert result.keys.handle_right[1, 1] == WAVE[1]  # flat start of segment 1
-    assert any("frames 4 end at unselected keys" in note for note in result.notes)
-    assert result.changed_keys == 3
+    assert_unchanged(keys, result.keys, [0, 1, 2, 3], [0, 1, 2, 3])
+    assert result.keys.handle_right[4, 1] == WAVE[4] and result.keys.handle_left[5, 1] == WAVE[5]
+    assert result.keys.handle_left[4].tobytes() == keys.handle_left[4].tobytes()
+    assert any("lone selected keys at frames 4" in note for note in result.notes)
+    assert result.changed_keys == 2
 
 
 def test_linear_interpolates_and_points_its_handles_at_the_neighbours():
@@ -904,17 +977,19 @@ def test_stepped_next_refuses_keys_too_close_for_a_hold_key():
         ip.plan("STEPPED", keys, ip.Options(step="NEXT"))
 
 
-def test_stepped_next_warns_about_unselected_automatic_neighbours():
-    keys = make_keys(values=WAVE, select=[1, 0, 1, 0, 0, 0])
-    keys.handle_left_type[1] = ip.HANDLE_AUTO_CLAMPED
-    keys.handle_left_type[2] = keys.handle_right_type[2] = ip.HANDLE_AUTO
+def test_stepped_next_holds_only_the_segments_between_selected_keys():
+    keys = make_keys(values=WAVE, select=[0, 1, 1, 1, 0, 0])
+    keys.handle_left_type[1] = ip.HANDLE_AUTO
     result = ip.plan("STEPPED", keys, ip.Options(step="NEXT"))
-    assert any("automatic handles of the unselected keys at frames 4" in n for n in result.notes)
-    assert_unchanged(keys, result.keys, [1, 3, 4, 5], [2, 5, 6, 7])
-    # The selected key's left handle shapes the Bézier segment before it: it stays where it is,
-    # frozen FREE, because as AUTO Blender would recompute it against the new hold key.
-    assert np.array_equal(result.keys.handle_left[3], keys.handle_left[2])
-    assert result.keys.handle_left_type[3] == ip.HANDLE_FREE
+    assert result.added_keys == 2 and len(result.keys.co) == 8
+    assert_unchanged(keys, result.keys, [0, 4, 5], [0, 6, 7])
+    # The selection's first key keeps the segment before it: its left handle stays, frozen FREE
+    # (as AUTO Blender would recompute it against the new hold key).
+    assert result.keys.handle_left[1].tobytes() == keys.handle_left[1].tobytes()
+    assert result.keys.handle_left_type[1] == ip.HANDLE_FREE
+    # Its last key keeps the segment after it: interpolation and right handle as they were.
+    assert result.keys.interpolation[5] == keys.interpolation[3]
+    assert result.keys.handle_right[5].tobytes() == keys.handle_right[3].tobytes()
 
 
 # --- every mode: selection, native output, no overlaps ------------------------------------------
@@ -960,12 +1035,13 @@ def test_cubic_modes_write_bezier_keys_with_free_or_aligned_handles(mode, option
 
 @pytest.mark.parametrize("mode", ["CATMULL_ROM", "MONOTONE", "TCB"])
 def test_local_modes_use_the_real_neighbours_selected_or_not(mode):
-    keys = make_keys(values=WAVE, select=[0, 0, 1, 0, 1, 0])
+    keys = make_keys(values=WAVE, select=[0, 1, 1, 1, 0, 0])
     whole = ip.plan(mode, make_keys(values=WAVE), ip.Options()).keys
     partial = ip.plan(mode, keys, ip.Options()).keys
-    for k in (2, 4):
-        assert np.array_equal(partial.handle_left[k], whole.handle_left[k])
-        assert np.array_equal(partial.handle_right[k], whole.handle_right[k])
+    # The inner sides are the whole curve's; the sides facing unselected keys stay as they were.
+    for k, left, right in ((1, keys, whole), (2, whole, whole), (3, whole, keys)):
+        assert np.array_equal(partial.handle_left[k], left.handle_left[k])
+        assert np.array_equal(partial.handle_right[k], right.handle_right[k])
 
 
 def test_natural_solves_each_run_of_selected_keys_as_its_own_curve():
@@ -975,10 +1051,11 @@ def test_natural_solves_each_run_of_selected_keys_as_its_own_curve():
     for end in ("ZERO_SLOPE", "NATURAL", "NOT_A_KNOT"):
         result = ip.plan("NATURAL", make_keys(frames, values, select), ip.Options(natural_end=end))
         incoming, outgoing = slopes_of(result.keys)
-        for run in (slice(0, 4), slice(5, 7)):
-            expected = ip.natural_slopes(frames[run], values[run], end)
-            assert_close(incoming[run], expected, 3.0, 1e-12)
-            assert_close(outgoing[run], expected, 3.0, 1e-12)
+        for start, stop in ((0, 4), (5, 7)):
+            expected = ip.natural_slopes(frames[start:stop], values[start:stop], end)
+            # Inner sides only: the last key of each run faces an unselected key, kept as it was.
+            assert_close(incoming[start + 1 : stop], expected[1:], 3.0, 1e-12)
+            assert_close(outgoing[start : stop - 1], expected[:-1], 3.0, 1e-12)
         assert result.changed_keys == 6
         assert any("lone selected keys at frames 26.5" in note for note in result.notes)
 
@@ -992,26 +1069,48 @@ def test_periodic_runs_need_equal_end_values():
     keys.select = np.array([1, 1, 1, 0, 0, 0], dtype=bool)
     result = ip.plan("NATURAL", keys, ip.Options(natural_end="PERIODIC"))
     _, outgoing = slopes_of(result.keys)
-    assert_close(outgoing[:3], ip.natural_slopes(frames[:3], values[:3], "PERIODIC"), 3.0, 1e-12)
+    assert_close(outgoing[:2], ip.natural_slopes(frames[:3], values[:3], "PERIODIC")[:2], 3.0, 1e-12)
 
 
 def test_bspline_replaces_each_run_by_its_own_bspline():
     frames = np.array([1.0, 4.0, 5.5, 11.0, 12.0, 20.0, 21.0, 25.0, 26.5])
     values = np.array([0.5, -1.0, 2.5, 3.0, 0.25, 1.0, 4.0, -2.0, 0.0])
     keys = make_keys(frames, values, select=[0, 1, 1, 1, 1, 0, 1, 1, 0])
-    result = ip.plan("BSPLINE", keys, ip.Options())
+    result = ip.plan("BSPLINE", keys, ip.Options(bspline_knots="UNIFORM"))
     assert result.added_keys == 2 and result.changed_keys == 6
     co, left, right = ip.bspline_keys(frames[1:5], values[1:5])
     assert np.array_equal(result.keys.co[1:7], co)
     assert np.array_equal(result.keys.handle_right[1:6], right[:-1])
     assert np.array_equal(result.keys.handle_left[2:7], left[1:])
-    # The run's outer handles follow its end chords at a third of the real neighbouring segment.
-    assert result.keys.handle_left[1] == pytest.approx([4.0 - 1.0, -1.0 - 1.0 * 3.5 / 1.5])
-    # The two-key run is a straight line: keys stay, handles along it.
+    # The run's outer handles face unselected keys: they stay as they were.
+    assert result.keys.handle_left[1].tobytes() == keys.handle_left[1].tobytes()
+    assert result.keys.handle_right[6].tobytes() == keys.handle_right[4].tobytes()
+    # The two-key run is a straight line: keys stay, the handles between them along it.
     assert np.array_equal(result.keys.co[8:10], keys.co[6:8])
     incoming, outgoing = slopes_of(result.keys)
-    assert incoming[8:10] == pytest.approx([-1.5, -1.5])
-    assert outgoing[8:10] == pytest.approx([-1.5, -1.5])
+    assert outgoing[8] == pytest.approx(-1.5) and incoming[9] == pytest.approx(-1.5)
+
+
+@pytest.mark.parametrize(("mode", "options"), MODE_CASES, ids=MODE_IDS)
+def test_segments_reaching_unselected_keys_evaluate_exactly_as_before(mode, options):
+    keys = varied_keys(seed=21, count=12)
+    keys.co[:, 1] = np.round(keys.co[:, 1], 1)
+    keys.select = np.array([0, 1, 1, 1, 0, 0, 1, 1, 0, 1, 1, 1], dtype=bool)
+    if options.natural_end == "PERIODIC":
+        keys.co[[3, 7, 11], 1] = keys.co[[1, 6, 9], 1]  # each run ends on the value it starts with
+    result = ip.plan(mode, keys, options)
+    frames = keys.co[:, 0]
+    inside = (np.arange(25) + 0.5) / 25
+    for k in range(len(frames) - 1):
+        if keys.select[k] and keys.select[k + 1]:
+            continue
+        samples = frames[k] + (frames[k + 1] - frames[k]) * inside
+        before, after = ip.evaluate(keys, samples), ip.evaluate(result.keys, samples)
+        assert np.array_equal(before, after), f"{mode}: the segment {frames[k]:g}–{frames[k + 1]:g} changed"
+    # The boundary keys stay on their frames and values, and say FREE where they broke.
+    for k in (1, 3, 6, 7, 9):
+        (index,) = np.flatnonzero(result.keys.co[:, 0] == frames[k])
+        assert result.keys.co[index, 1] == keys.co[k, 1]
 
 
 def test_no_selected_keys_changes_nothing():
