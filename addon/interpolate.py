@@ -19,8 +19,8 @@ MODES = (
      "each tangent from its neighbours (local, C1)", "IPO_BEZIER"),
     ("NATURAL", "Smooth C2", "Natural cubic spline: the smoothest curve through every key, "
      "continuous curvature (global, C2)", "SMOOTHCURVE"),
-    ("BSPLINE", "B-Spline", "Uniform cubic B-spline: smoothest of all (C2) but approximating: "
-     "keys move onto the curve (values, and frames where keys are unevenly spaced)", "CURVE_BEZCURVE"),
+    ("BSPLINE", "B-Spline", "Cubic B-spline: smoothest of all (C2) but approximating: every key "
+     "keeps its frame and the values between the ends move onto the curve", "CURVE_BEZCURVE"),
     ("LINEAR", "Linear", "Straight lines between keys (Blender's Linear)", "IPO_LINEAR"),
     ("STEPPED", "Stepped", "Hold each key's value until the next (Blender's Constant), "
      "optionally holding the next key's value, or on twos and threes", "IPO_CONSTANT"),
@@ -66,6 +66,15 @@ class InterpolationProperties:
             ("NATURAL", "Natural", "Zero curvature at the end keys"),
             ("NOT_A_KNOT", "Not-a-Knot", "The first two and last two segments are one cubic each"),
             ("PERIODIC", "Periodic", "For cycling curves: C2 across the loop (first and last key must match)"),
+        ),
+    )
+    bspline_knots: EnumProperty(
+        name="Knots", default="KEY_FRAMES", description="Where the B-spline's pieces join",
+        items=(
+            ("KEY_FRAMES", "Key Frames", "At the keys' frames: every key keeps its frame, only values "
+             "move (Schoenberg's spline: never overshoots, straight keys stay straight)"),
+            ("UNIFORM", "Uniform (Moves Frames)", "The keys as the points of a uniform B-spline: "
+             "keys between the ends move in frame as well as value, and 2 keys are added per run"),
         ),
     )
     step: EnumProperty(
@@ -138,7 +147,7 @@ class InterpolationProperties:
 _MODE_OPTIONS = {
     "CATMULL_ROM": ("tension", "catmull_rom_end"),
     "NATURAL": ("natural_end",),
-    "BSPLINE": (),
+    "BSPLINE": ("bspline_knots",),
     "LINEAR": (),
     "STEPPED": ("step", "step_every"),
     "EASE": ("ease", "ease_shape", "strength"),
@@ -268,6 +277,10 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
             results = [None] * len(targets) if stepping else self._plan(targets, options)
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        if not stepping and not any(result.changed_keys or result.added_keys for result in results):
+            self.report({"WARNING"}, "Nothing to interpolate: a segment changes only when both its keys are "
+                        "selected, and no selected key has a selected neighbour")
             return {"CANCELLED"}
         plans = [
             (fcurve, result, keys, float(keys.co[keys.select][0, 0]))

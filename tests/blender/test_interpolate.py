@@ -183,9 +183,22 @@ def test_natural_with_flat_ends_solves_the_notes_system(keyrig, scene) -> None:
     np.testing.assert_allclose(blender_samples(fcurve, samples), expected, atol=1e-5 * np.ptp(HEIGHTS))
 
 
-def test_bspline_joints_are_the_one_four_one_average(keyrig, scene) -> None:
+def test_bspline_keeps_every_key_on_its_frame_and_plays_back_as_planned(keyrig, scene) -> None:
     ball = key_ball(keyrig)
-    bpy.ops.keyrig.interpolate(mode="BSPLINE", scope="OBJECTS")
+    fcurve = curves_of(keyrig, ball)[("location", 2)]
+    planned = keyrig.core.interpolation.plan("BSPLINE", keyrig.anim_data.read_keys(fcurve)).keys
+    assert bpy.ops.keyrig.interpolate(mode="BSPLINE", scope="OBJECTS") == {"FINISHED"}
+    keys = keyrig.anim_data.read_keys(fcurve)
+    assert len(keys.co) == len(FRAMES) and np.array_equal(keys.co[:, 0], FRAMES)
+    assert not np.allclose(keys.co[1:-1, 1], HEIGHTS[1:-1])  # approximating: inner values move
+    samples = np.linspace(FRAMES[0], FRAMES[-1], 500)
+    expected = keyrig.core.interpolation.evaluate(planned, samples)
+    np.testing.assert_allclose(blender_samples(fcurve, samples), expected, atol=1e-5 * np.ptp(HEIGHTS))
+
+
+def test_uniform_bspline_joints_are_the_one_four_one_average(keyrig, scene) -> None:
+    ball = key_ball(keyrig)
+    bpy.ops.keyrig.interpolate(mode="BSPLINE", bspline_knots="UNIFORM", scope="OBJECTS")
     keys = keyrig.anim_data.read_keys(curves_of(keyrig, ball)[("location", 2)])
     points = np.column_stack((FRAMES, HEIGHTS))
     # Math to illustrate: each interior joint is (P[k−1] + 4P[k] + P[k+1]) / 6, and the tripled end
@@ -262,6 +275,21 @@ def test_headless_script_names_its_objects(keyrig, scene) -> None:
         assert {point.interpolation for point in fcurve.keyframe_points} == {"LINEAR"}
 
 
+def test_lone_selected_keys_change_nothing_and_say_why(keyrig, scene, capfd) -> None:
+    ball = key_ball(keyrig)
+    curves = curves_of(keyrig, ball)
+    for fcurve in curves.values():
+        for index, point in enumerate(fcurve.keyframe_points):
+            point.select_control_point = index in (1, 3)
+    before = {path: keyrig.anim_data.read_keys(fcurve) for path, fcurve in curves.items()}
+    with bpy.context.temp_override(**graph_editor()):
+        assert bpy.ops.keyrig.interpolate(mode="CATMULL_ROM") == {"CANCELLED"}
+    assert "a segment changes only when both its keys are selected" in capfd.readouterr().out
+    for path, fcurve in curves.items():
+        after = keyrig.anim_data.read_keys(fcurve)
+        assert after.handle_right.tobytes() == before[path].handle_right.tobytes(), path
+
+
 def test_graph_editor_scope_changes_only_the_selected_keys(keyrig, scene) -> None:
     ball = key_ball(keyrig)
     curves = curves_of(keyrig, ball)
@@ -273,8 +301,11 @@ def test_graph_editor_scope_changes_only_the_selected_keys(keyrig, scene) -> Non
         assert bpy.ops.keyrig.interpolate(mode="LINEAR") == {"FINISHED"}
     for path, fcurve in curves.items():
         after = keyrig.anim_data.read_keys(fcurve)
-        assert list(after.interpolation) == [2, 1, 1, 1, 2, 2], path
+        # The segments 1→2 and 2→3 are linear; 3→4 reaches an unselected key and stays.
+        assert list(after.interpolation) == [2, 1, 1, 2, 2, 2], path
         for index in (0, 4, 5):
             assert after.handle_left[index].tobytes() == before[path].handle_left[index].tobytes()
             assert after.handle_right[index].tobytes() == before[path].handle_right[index].tobytes()
+        assert after.handle_left[1].tobytes() == before[path].handle_left[1].tobytes()
+        assert after.handle_right[3].tobytes() == before[path].handle_right[3].tobytes()
         assert list(after.select) == list(before[path].select)

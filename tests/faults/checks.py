@@ -302,9 +302,13 @@ def _interpolate_findings(work: Plan, before: dict, after: dict) -> list[str]:
         if now is None:
             found.append(f"{label}: the F-curve disappeared")
         elif mode == "BSPLINE":
-            # The B-spline moves inner keys onto its joints, in frame and value; the ends stay.
+            # The B-spline moves inner keys onto its curve, in value (in frame too when uniform);
+            # the ends stay.
             if len(keys) and not _close(now[[0, -1]], keys[[0, -1]], frames=False):
                 found.append(f"{label}: the B-spline moved an end key ({_first_diff(now[[0, -1]], keys[[0, -1]])})")
+            elif work.options.get("bspline_knots", "KEY_FRAMES") == "KEY_FRAMES" and not (
+                    len(now) == len(keys) and _close(now[:, 0], keys[:, 0])):
+                found.append(f"{label}: the B-spline with knots at the keys moved a key's frame")
         elif mode == "STEPPED" and step == "NEXT":
             missing = [frame for frame in keys[:, 0] if not np.any(np.abs(now[:, 0] - frame) <= 1e-4)]
             if missing:
