@@ -6,7 +6,7 @@ This file only wires modules together: each module registers and unregisters its
 import importlib
 
 from . import (
-    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, node_inputs,
+    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, node_inputs,
     preset_library, retime, retime_ui, sidebar,
 )
 from .core import basis, checks, ffd, interpolation, joins, presets, timing
@@ -20,10 +20,10 @@ if "_RELOAD_ORDER" in locals():
 _RELOAD_ORDER = (
     basis, checks, ffd, interpolation, joins, timing, presets,
     anim_data, sidebar, preset_library, interpolate, interpolate_ui, retime, retime_ui,
-    node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui,
+    node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
-_MODULES = (sidebar, preset_library, interpolate, interpolate_ui, retime, retime_ui, ffd_operators, ffd_ui)
+_MODULES = (sidebar, preset_library, interpolate, interpolate_ui, retime, retime_ui, ffd_operators, ffd_ui, keymap)
 
 
 def register() -> None:

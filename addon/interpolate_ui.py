@@ -36,13 +36,27 @@ class _InterpolatePanel:
         preset_library.draw_presets(self.layout, PRESETS)
 
     def draw(self, context: bpy.types.Context) -> None:
-        settings = _settings(context)
-        grid = self.layout.grid_flow(row_major=True, columns=2, even_columns=True, align=True)
-        for identifier, label, description, icon in MODES:
-            button = grid.operator(KEYRIG_OT_interpolate.bl_idname, text=label, icon=icon)
-            for name in OPTION_NAMES:
-                setattr(button, name, getattr(settings, name))
-            button.mode = identifier
+        _draw_mode_buttons(self.layout.grid_flow(row_major=True, columns=2, even_columns=True, align=True),
+                           _settings(context))
+
+
+def _draw_mode_buttons(layout: bpy.types.UILayout, settings: KEYRIG_PG_interpolation) -> None:
+    """A button per interpolator, with the options of the panel's settings."""
+    for identifier, label, description, icon in MODES:
+        button = layout.operator(KEYRIG_OT_interpolate.bl_idname, text=label, icon=icon)
+        for name in OPTION_NAMES:
+            setattr(button, name, getattr(settings, name))
+        button.mode = identifier
+
+
+class KEYRIG_MT_interpolate(bpy.types.Menu):
+    """The interpolators with the Interpolate panel's options (Shift+Ctrl+T in the animation editors)"""
+
+    bl_idname = "KEYRIG_MT_interpolate"
+    bl_label = "KeyRig Interpolation"
+
+    def draw(self, context: bpy.types.Context) -> None:
+        _draw_mode_buttons(self.layout, _settings(context))
 
 
 class _OptionsPanel:
@@ -125,7 +139,7 @@ def _panel_classes() -> tuple[type, ...]:
     return tuple(classes)
 
 
-CLASSES = (KEYRIG_PG_interpolation, preset_library.menu(PRESETS), *_panel_classes())
+CLASSES = (KEYRIG_PG_interpolation, preset_library.menu(PRESETS), KEYRIG_MT_interpolate, *_panel_classes())
 
 
 register, unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_interpolation", KEYRIG_PG_interpolation, "KeyRig Interpolation")

@@ -25,7 +25,7 @@ def handler_counts() -> dict[str, int]:
     }
 
 
-MENUS = ("GRAPH_MT_key", "DOPESHEET_MT_key", "GRAPH_MT_context_menu", "DOPESHEET_MT_context_menu")
+MENUS = ("GRAPH_MT_key", "DOPESHEET_MT_key", "GRAPH_MT_context_menu", "DOPESHEET_MT_context_menu", "VIEW3D_MT_object")
 
 
 def keyrig_classes() -> set[str]:
@@ -33,8 +33,11 @@ def keyrig_classes() -> set[str]:
 
 
 def keyrig_leftovers() -> list[str]:
-    """Anything KeyRig adds outside its classes: scene settings, menu entries."""
+    """Anything KeyRig adds outside its classes: scene settings, menu entries, shortcuts."""
     leftovers = [name for name in dir(bpy.types.Scene) if name.startswith("keyrig_")]
+    for keymap in bpy.context.window_manager.keyconfigs.addon.keymaps:
+        leftovers += [f"{keymap.name}: {item.type}" for item in keymap.keymap_items
+                      if item.idname == "wm.call_menu" and item.properties.name.startswith("KEYRIG_")]
     for menu in MENUS:
         draw_functions = getattr(bpy.types, menu)._dyn_ui_initialize()
         leftovers += [f"{menu}: {function.__name__}" for function in draw_functions
