@@ -1,0 +1,210 @@
+"""Driving Blender's window from the GUI session as a user does, with X events from outside it
+(xdotool) and checks on Blender's own data: finding an editor's regions on the X screen, waiting
+for them to be redrawn, dragging the sidebar, choosing its tab, finding a button by the Python
+command it runs, clicking, opening the redo panel, photographing the screen.
+
+Generators yield the seconds to wait before they go on (the GUI session runs them from a timer).
+"""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+
+import bpy
+
+from shots import Shot
+
+#: The sidebar's width in the pictures, in pixels: Blender's default, so the pictures show what a
+#: user first sees, and a label cut short with an ellipsis shows up in them.
+SIDEBAR_WIDTH = 291
+#: Seconds for X events just sent to reach Blender and be handled, before waiting for a redraw.
+EVENTS = 0.3
+#: The longest wait for Blender to redraw an editor (software OpenGL on busy cores), in seconds.
+REDRAW_TIMEOUT = 60.0
+#: The regions whose redraw is waited for, when the editor has them.
+WATCHED = ("WINDOW", "UI", "HUD")
+#: The most tabs Ctrl+Wheel goes through looking for the shot's tab.
+MAX_TABS = 12
+#: A collapsed redo panel is no taller than this many panel headers.
+COLLAPSED_HEADERS = 1.5
+#: A panel header's height at UI scale 1.
+_HEADER_PIXELS = 26
+#: The key the session binds (in the add-on key map, for its own use) to Blender's "Copy Python
+#: Command" of the button under the mouse: how it finds a button by what the button runs.
+COPY_COMMAND = dict(type="F10", value="PRESS", ctrl=True, shift=True)
+#: Pixels between probes when looking for buttons: less than a button's height (20 at scale 1).
+PROBE_STEP = 15
+
+
+def xdotool(*args: object) -> None:
+    subprocess.run(["xdotool", *map(str, args)], check=True)
+
+
+def window() -> bpy.types.Window:
+    """Blender's one window (a timer's context has none right after a file is loaded)."""
+    return bpy.context.window_manager.windows[0]
+
+
+def editor_area(editor: str) -> bpy.types.Area:
+    """The shot's area, looked up afresh (maximizing replaces the screen, redraws the regions)."""
+    return next(area for area in window().screen.areas if area.type == editor)
+
+
+def region_of(editor: str, kind: str) -> bpy.types.Region:
+    found = [region for region in editor_area(editor).regions if region.type == kind and region.width > 1]
+    if not found:
+        raise RuntimeError(f"the {editor} has no {kind} region")
+    return found[0]
+
+
+def screen_box(region: bpy.types.Region) -> tuple[int, int, int, int]:
+    """(left, top, right, bottom) of a region on the X screen.  Blender counts y from the window's
+    bottom; the window fills the screen."""
+    top = window().height - (region.y + region.height)
+    return region.x, top, region.x + region.width, top + region.height
+
+
+# The kinds of region drawn since redrawn() began waiting, noted by draw handlers of each editor
+# type: (space type, handle, region kind), removed before Blender quits.
+_drawn: set[str] = set()
+_draw_handlers: list[tuple[type, object, str]] = []
+
+
+def remove_draw_handlers() -> None:
+    """The draw handlers redrawn() added, removed (before Blender quits)."""
+    for space, handle, kind in reversed(_draw_handlers):
+        space.draw_handler_remove(handle, kind)
+    _draw_handlers.clear()
+
+
+def redrawn(editor: str) -> Iterator[float]:
+    """Wait until Blender has handled the X events just sent and drawn the editor's regions again,
+    so that a screenshot or a region's size is the new one, however busy the machine."""
+    yield EVENTS
+    area = editor_area(editor)
+    space = type(area.spaces.active)
+    for kind in WATCHED:
+        if (space, kind) not in {(known, watched) for known, _, watched in _draw_handlers}:
+            handle = space.draw_handler_add(_drawn.add, (kind,), kind, "POST_PIXEL")
+            _draw_handlers.append((space, handle, kind))
+    kinds = {region.type for region in area.regions if region.type in WATCHED and region.width > 1}
+    _drawn.clear()
+    area.tag_redraw()
+    waited = 0.0
+    while not kinds <= _drawn:
+        if waited > REDRAW_TIMEOUT:
+            raise RuntimeError(f"Blender drew only {sorted(_drawn)} of the {editor}'s {sorted(kinds)} in {waited:.0f} s")
+        yield 0.1
+        waited += 0.1
+
+
+def header_pixels() -> int:
+    return round(_HEADER_PIXELS * bpy.context.preferences.system.ui_scale)
+
+
+def widen_sidebar(editor: str) -> Iterator[float]:
+    """Drag the sidebar's left edge out to SIDEBAR_WIDTH, as a user does (its width is read-only)."""
+    left, top, right, bottom = screen_box(region_of(editor, "UI"))
+    y = (top + bottom) // 2
+    target = right - SIDEBAR_WIDTH
+    for command in (("mousemove", left, y), ("mousedown", 1), ("mousemove", (left + target) // 2, y),
+                    ("mousemove", target, y), ("mouseup", 1)):
+        xdotool(*command)
+        yield 0.2
+    yield from redrawn(editor)
+    width = region_of(editor, "UI").width
+    if abs(width - SIDEBAR_WIDTH) > 2:
+        raise RuntimeError(f"the {editor} sidebar is {width} px wide after dragging its edge, not {SIDEBAR_WIDTH}")
+
+
+def choose_tab(shot: Shot) -> Iterator[float]:
+    """Ctrl+Wheel over the sidebar's tabs (at its right edge, away from any button) until the
+    shot's tab shows."""
+    seen = []
+    for _ in range(MAX_TABS):
+        sidebar = region_of(shot.editor, "UI")
+        seen.append(sidebar.active_panel_category)
+        if seen[-1] == shot.tab:
+            return
+        left, top, right, bottom = screen_box(sidebar)
+        tabs = right - header_pixels() // 3
+        xdotool("mousemove", tabs, (top + bottom) // 2, "keydown", "ctrl", "click", 5, "keyup", "ctrl")
+        yield from redrawn(shot.editor)
+    raise RuntimeError(f"no {shot.tab!r} tab in the {shot.editor} sidebar; Ctrl+Wheel showed {seen}")
+
+
+def open_redo_panel(editor: str) -> Iterator[float]:
+    """Open the editor's redo panel with a click on its header, unless it is open."""
+    redo = region_of(editor, "HUD")
+    if redo.height <= COLLAPSED_HEADERS * header_pixels():
+        left, top, right, bottom = screen_box(redo)
+        xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", 1)
+        yield from redrawn(editor)
+        if region_of(editor, "HUD").height <= COLLAPSED_HEADERS * header_pixels():
+            raise RuntimeError(f"the redo panel of {last_operator().bl_idname} did not open")
+
+
+def open_shot(shot: Shot, maximized: bool = True) -> Iterator[float]:
+    """An empty file with the shot's scene, its editor in the largest area (maximized, unless
+    not), the sidebar at SIDEBAR_WIDTH showing the shot's tab."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    yield EVENTS  # the timer's context has no window until the next tick
+    shot.setup(bpy.context)
+    # An undo step of its own, as a user's making of the scene would be: Ctrl+Z stops there.
+    bpy.ops.ed.undo_push(message=f"Set up {shot.name}")
+    area = max(window().screen.areas, key=lambda area: area.width * area.height)
+    area.type = shot.editor
+    area.spaces.active.show_region_ui = True
+    if maximized:
+        with bpy.context.temp_override(window=window(), area=area):
+            bpy.ops.screen.screen_full_area()
+    yield from redrawn(shot.editor)
+    yield from widen_sidebar(shot.editor)
+    yield from choose_tab(shot)
+
+
+def copied_under(x: int, y: int, key: str) -> Iterator[float]:
+    """What ``key`` (a copy shortcut) copies with the mouse over (x, y): the Python command of an
+    operator button (ctrl+shift+F10, COPY_COMMAND), or a field's value (ctrl+c); "" over nothing."""
+    window_manager = bpy.context.window_manager
+    window_manager.clipboard = ""
+    xdotool("mousemove", x, y)
+    yield 0.2
+    xdotool("key", key)
+    yield 0.2
+    return window_manager.clipboard
+
+
+def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = None,
+                 key: str = "ctrl+shift+F10") -> Iterator[float]:
+    """Probe the region down a column (its middle unless ``x``) from its top until ``count``
+    buttons are found whose copy (``key``: an operator's Python command, or with ctrl+c a field's
+    value) ``wanted`` accepts: {copy: (x, y)} in the order they are drawn."""
+    left, top, right, bottom = screen_box(region_of(editor, kind))
+    x = (left + right) // 2 if x is None else x
+    found: dict[str, tuple[int, int]] = {}
+    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP):
+        command = yield from copied_under(x, y, key)
+        if wanted(command) and command not in found:
+            found[command] = (x, y)
+            if len(found) == count:
+                return found
+    raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
+
+
+def click(x: int, y: int) -> Iterator[float]:
+    xdotool("mousemove", x, y)
+    yield EVENTS
+    xdotool("click", 1)
+    yield EVENTS
+
+
+def last_operator() -> bpy.types.Operator:
+    return bpy.context.window_manager.operators[-1]
+
+
+def capture(path: Path) -> None:
+    """The whole X screen as a PNG."""
+    subprocess.run(["import", "-window", "root", path], check=True)

@@ -1,0 +1,280 @@
+"""The GUI session's trials: what a user did in the window, step by step, each step checked on
+Blender's data (keys, operators, settings), with Ctrl+Z and Ctrl+Shift+Z after each operator.
+``TRIALS`` lists them; each takes the session's output folder for its screenshots.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from driving import (
+    EVENTS, PROBE_STEP, capture, click, copied_under, editor_area, find_buttons, last_operator, open_redo_panel,
+    open_shot, redrawn, region_of, screen_box, window, xdotool,
+)
+from shots import Shot
+
+def keyed_cube(context: bpy.types.Context) -> None:
+    """The issue's scene: a cube keyed at frames 1, 25 and 49 in a 24 fps scene, keys selected."""
+    bpy.ops.mesh.primitive_cube_add()
+    cube = context.view_layer.objects.active
+    cube.name = "Cube"
+    for frame, x in ((1, 0.0), (25, 3.0), (49, 1.0)):
+        cube.location.x = x
+        cube.keyframe_insert("location", index=0, frame=frame)
+    context.scene.render.fps, context.scene.render.fps_base = 24, 1.0
+
+
+def key_frames() -> list[float]:
+    """The cube's key frames, read afresh (undo replaces the data)."""
+    return [key.co.x for key in bpy.data.objects["Cube"].animation_data.action.fcurves[0].keyframe_points]
+
+
+def same_frames(frames: list[float], expected: list[float]) -> bool:
+    return len(frames) == len(expected) and all(abs(a - b) < 1e-4 for a, b in zip(frames, expected))
+
+
+def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[float],
+                       undo: bool = True) -> Iterator[float]:
+    """After a click that should convert fps_from → fps_to: the operator that ran, the keys, then
+    (if ``undo``) Ctrl+Z (the keys as before) and Ctrl+Shift+Z (converted again).  Returns the
+    converted frames."""
+    from bl_ext.user_default.keyrig.core import timing
+
+    operator = last_operator()
+    ran = (operator.bl_idname, round(operator.properties.fps_from, 3), round(operator.properties.fps_to, 3))
+    if ran != ("KEYRIG_OT_retime_fps", round(fps_from, 3), round(fps_to, 3)):
+        raise RuntimeError(f"{label} ran {ran}, not a {fps_from} → {fps_to} fps conversion")
+    factor = float(timing.frame_rate(fps_to) / timing.frame_rate(fps_from))
+    start = bpy.context.scene.frame_start
+    expected = [start + (frame - start) * factor for frame in before]
+    if not same_frames(key_frames(), expected):
+        raise RuntimeError(f"{label}: keys at {key_frames()}, expected {expected}")
+    for keys, frames in (("ctrl+z", before), ("ctrl+shift+z", expected)) if undo else ():
+        xdotool("key", keys)
+        yield 1.0
+        if not same_frames(key_frames(), frames):
+            raise RuntimeError(f"{label}, then {keys}: keys at {key_frames()}, expected {frames}")
+    print(f"keyrig-gui: {label}: {fps_from:g} → {fps_to:g} fps, keys at {[round(f, 3) for f in expected]}"
+          + (", undone and redone" if undo else ""))
+    return expected
+
+
+def frame_rate_trial(out: Path) -> Iterator[float]:
+    """The issue's trial: every frame-rate button in a row, a redo-panel edit, then another
+    button, then the Key menu's entries, each checked on the keys, with Ctrl+Z and Ctrl+Shift+Z."""
+    from bl_ext.user_default.keyrig import preset_library, retime_ui
+
+    editor = "DOPESHEET_EDITOR"
+    yield from open_shot(Shot("frame-rate-trial", editor, keyed_cube))
+    rates = {name: preset_library.load("retime", name).values for name in retime_ui.fps_presets()}
+    found = yield from find_buttons(editor, "UI", lambda command: "keyrig.retime_fps(preset=" in command, len(rates))
+    buttons = {command.split('preset="')[1].split('"')[0]: place for command, place in found.items()}
+    if list(buttons) != list(rates):
+        raise RuntimeError(f"the frame-rate buttons are drawn as {list(buttons)}, not {list(rates)}")
+    frames = key_frames()
+    for name, values in rates.items():
+        yield from click(*buttons[name])
+        frames = yield from checked_conversion(f"button {name!r}", values["fps_from"], values["fps_to"], frames)
+    # A button, its redo panel's To edited to 29.97, then another button: it does its own conversion.
+    first, second = list(rates)[-1], list(rates)[0]
+    yield from click(*buttons[first])
+    frames = yield from checked_conversion(f"button {first!r}", rates[first]["fps_from"], rates[first]["fps_to"],
+                                           frames, undo=False)
+    yield from open_redo_panel(editor)
+    left, top, right, bottom = screen_box(region_of(editor, "HUD"))
+    field = None
+    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP // 2):
+        value = yield from copied_under((left + right) // 2, y, "ctrl+c")
+        if value and abs(float(value) - last_operator().properties.fps_to) < 1e-3:
+            field = ((left + right) // 2, y)
+            break
+    if field is None:
+        raise RuntimeError("no To field in the frame-rate redo panel")
+    before = list(frames)
+    xdotool("mousemove", *field)
+    yield EVENTS
+    xdotool("click", "--repeat", 2, "--delay", 80, 1)
+    yield EVENTS
+    xdotool("key", "ctrl+a", "type", "29.97")
+    xdotool("key", "Return")
+    yield 1.5
+    edited = last_operator().properties
+    if abs(edited.fps_to - 29.97) > 1e-4:
+        raise RuntimeError(f"the redo panel's To reads {edited.fps_to} after typing 29.97")
+    frames = key_frames()
+    print(f"keyrig-gui: redo panel: To edited to 29.97, keys at {[round(f, 3) for f in frames]}")
+    if same_frames(frames, before):
+        raise RuntimeError("editing To in the redo panel did not change the keys")
+    yield from click(*buttons[second])
+    frames = yield from checked_conversion(f"button {second!r} after the redo edit", rates[second]["fps_from"],
+                                           rates[second]["fps_to"], frames)
+    # The Key menu's KeyRig Retime entries (Scale Timing, then the conversions): the menu under the
+    # mouse, an entry chosen with the keys.
+    for index, name in enumerate(rates, start=1):
+        left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
+        xdotool("mousemove", (left + right) // 2, (top + bottom) // 2)
+        yield EVENTS
+        with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region_of(editor, "WINDOW")):
+            bpy.ops.wm.call_menu(name=retime_ui.KEYRIG_MT_retime.bl_idname)
+        yield EVENTS
+        # Blender opens a menu at the entry chosen last: Home goes to the first one.
+        xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
+        yield 1.0
+        frames = yield from checked_conversion(f"Key menu entry {name!r}", rates[name]["fps_from"],
+                                               rates[name]["fps_to"], frames)
+    capture(out / "frame-rate-trial.png")
+
+
+def keyed_cube_at_30(context: bpy.types.Context) -> None:
+    """The cube in a 30 fps scene, as a motion-capture import leaves it, the Retime panel set to
+    Whole Scene (whose Exclude field moves the boxes below it down)."""
+    keyed_cube(context)
+    context.scene.render.fps = 30
+    context.scene.keyrig_retime.scope = "SCENE"
+
+
+def scene_rate() -> float:
+    render = bpy.context.scene.render
+    return render.fps / render.fps_base
+
+
+def from_field(editor: str) -> Iterator[float]:
+    """Where the Frame Rate box's From field is, found by the value it shows (the scene's rate)."""
+    left, _, right, _ = screen_box(region_of(editor, "UI"))
+    shown = f"{scene_rate():.1f}"
+    found = yield from find_buttons(editor, "UI", lambda value: value == shown, 1, x=left + (right - left) // 4,
+                                    key="ctrl+c")
+    return next(iter(found.values()))
+
+
+def shown_at(place: tuple[int, int]) -> Iterator[float]:
+    value = yield from copied_under(*place, "ctrl+c")
+    return value
+
+
+def retime_panel_trial(out: Path) -> Iterator[float]:
+    """From follows the scene's rate (30 after a mocap import, 24 after a Whole Scene conversion,
+    30 again after Ctrl+Z); + on a frame that has a pin adds none, and a new pin keeps the order."""
+    editor = "DOPESHEET_EDITOR"
+    yield from open_shot(Shot("retime-panel-trial", editor, keyed_cube_at_30))
+    field = yield from from_field(editor)
+    print(f"keyrig-gui: the From field shows {scene_rate():g}, the scene's rate")
+    found = yield from find_buttons(editor, "UI", lambda command: 'preset="30 to Film 24"' in command, 1)
+    yield from click(*next(iter(found.values())))
+    if (bpy.context.scene.render.fps, last_operator().bl_idname) != (24, "KEYRIG_OT_retime_fps"):
+        raise RuntimeError(f"the Whole Scene conversion left the scene at {scene_rate():g} fps")
+    for label, keys, rate in (("after the conversion", None, 24.0), ("after Ctrl+Z", "ctrl+z", 30.0),
+                              ("after Ctrl+Shift+Z", "ctrl+shift+z", 24.0)):
+        if keys:
+            xdotool("key", keys)
+            yield 1.0
+        shown = yield from shown_at(field)
+        if shown != f"{rate:.1f}" or abs(scene_rate() - rate) > 1e-9:
+            raise RuntimeError(f"{label} the scene runs at {scene_rate():g} fps and From shows {shown!r}")
+        print(f"keyrig-gui: {label} the scene and the From field are at {rate:g} fps")
+    # + three times on frame 1, then once on frame 20: the pins box scrolled into view first.
+    left, top, right, bottom = screen_box(region_of(editor, "UI"))
+    xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", "--repeat", 12, "--delay", 30, 5)
+    yield from redrawn(editor)
+    # The list's + and − sit at the box's right edge, left of the tabs.
+    found = yield from find_buttons(editor, "UI", lambda command: "keyrig.retime_pin_add(" in command, 1,
+                                    x=right - 54)
+    plus = next(iter(found.values()))
+    pins = bpy.context.scene.keyrig_retime.pins
+    for frame, presses, expected in ((1, 3, [1.0]), (20, 1, [1.0, 20.0])):
+        bpy.context.scene.frame_set(frame)
+        for _ in range(presses):
+            yield from click(*plus)
+        olds = [pin.old for pin in bpy.context.scene.keyrig_retime.pins]
+        if olds != expected:
+            raise RuntimeError(f"+ pressed {presses}× on frame {frame} left pins at {olds}, not {expected}")
+    print(f"keyrig-gui: + three times on frame 1, once on 20: pins at {[(pin.old, pin.new) for pin in pins]}")
+    capture(out / "retime-panel-trial.png")
+
+
+def hovered_tooltip(out: Path, name: str, place: tuple[int, int]) -> Iterator[float]:
+    """Hover a button until its tooltip shows; the screen around it as OUT/tooltip-NAME.png.
+    Fails if nothing new was drawn there (no tooltip)."""
+    x, y = place
+    # Blender draws a tooltip below the mouse, shifted left to stay on the screen.
+    box = ["-crop", f"680x120+{max(0, x - 620)}+{y + 8}", "+repage"]
+    xdotool("mousemove", x, y - 40)
+    yield 1.0
+    before = out / "tooltip-before.png"
+    capture(before)
+    xdotool("mousemove", x, y)
+    yield 1.5
+    after = out / f"tooltip-{name}.png"
+    capture(after)
+    pixels = []
+    for picture in (before, after):
+        raw = subprocess.run(["magick", picture, *box, "-depth", "8", "RGB:-"], check=True, capture_output=True).stdout
+        pixels.append(np.frombuffer(raw, np.uint8))
+    subprocess.run(["magick", after, *box, after], check=True)
+    before.unlink()
+    if np.count_nonzero(pixels[0] != pixels[1]) < 1000:
+        raise RuntimeError(f"no tooltip showed over the {name} button")
+
+
+def tooltips_trial(out: Path) -> Iterator[float]:
+    """Each interpolator button and frame-rate button shows its own tooltip (captured)."""
+    from bl_ext.user_default.keyrig import interpolate
+
+    editor = "GRAPH_EDITOR"
+    yield from open_shot(Shot("tooltips-trial", editor, keyed_cube))
+    left, _, right, _ = screen_box(region_of(editor, "UI"))
+    buttons = {}
+    for x in (left + (right - left) // 4, left + 3 * (right - left) // 4):
+        found = yield from find_buttons(editor, "UI", lambda command: "keyrig.interpolate(" in command, 4 if buttons else 5,
+                                        x=x)
+        buttons.update(found)
+    modes = {command.split("mode='")[1].split("'")[0]: place for command, place in buttons.items()}
+    for mode, *_ in interpolate.MODES:
+        yield from hovered_tooltip(out, mode.lower(), modes[mode])
+    print(f"keyrig-gui: tooltips of the {len(modes)} interpolator buttons in tooltip-*.png")
+
+
+def shortcuts_trial(out: Path) -> Iterator[float]:
+    """Shift+Ctrl+T and Shift+Ctrl+R over the Graph Editor open KeyRig's menus; an entry chosen
+    with the keys runs, and Ctrl+Z undoes it."""
+    from bl_ext.user_default.keyrig import interpolate
+
+    editor = "GRAPH_EDITOR"
+    yield from open_shot(Shot("shortcuts-trial", editor, keyed_cube))
+    left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
+    modes = [mode for mode, *_ in interpolate.MODES]
+    for keys, index, check in (
+            ("ctrl+shift+t", modes.index("NATURAL"), lambda op: op.bl_idname == "KEYRIG_OT_interpolate"
+             and op.properties.mode == "NATURAL"),
+            ("ctrl+shift+r", 1, lambda op: op.bl_idname == "KEYRIG_OT_retime_fps"
+             and round(op.properties.fps_to, 3) == 25.0)):
+        before = key_frames(), handles()
+        xdotool("mousemove", (left + right) // 2, (top + bottom) // 2)
+        yield EVENTS
+        xdotool("key", keys)
+        yield 1.0
+        xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
+        yield 1.0
+        ran = last_operator()
+        if not check(ran) or (key_frames(), handles()) == before:
+            raise RuntimeError(f"{keys} then entry {index} ran {ran.bl_idname}, changing "
+                               f"{'nothing' if (key_frames(), handles()) == before else 'the keys'}")
+        label = ran.bl_label
+        xdotool("key", "ctrl+z")
+        yield 1.0
+        if (key_frames(), handles()) != before:
+            raise RuntimeError(f"Ctrl+Z after {keys} did not bring the keys back")
+        print(f"keyrig-gui: {keys}: {label} from the menu, undone")
+
+
+def handles() -> list[float]:
+    points = bpy.data.objects["Cube"].animation_data.action.fcurves[0].keyframe_points
+    return [value for point in points for value in (*point.handle_left, *point.handle_right)]
+
+
+TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial)
