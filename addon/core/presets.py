@@ -14,6 +14,8 @@ Its name is its file stem with underscores shown as spaces (``Stepped_on_Twos.to
 set, with the type, length, hard limits and enum items of each (the Blender layer reads them from
 the target's RNA); ``parse`` refuses anything else.  Every error is a ``ValueError`` whose message
 starts with the file and names the key: "…/Snappy.toml: tension must be in [-1, 1], got 5.0".
+A schema's ``renamed`` keys are the one place where presets an earlier KeyRig wrote are read in
+today's terms (FFD presets' ``divisions``, in degrees, are ``resolution``, in control points).
 
 A ``Library`` is one family's presets: the shipped folder (read-only) and the user's folder, the
 only one written to.  Standard library only; never bpy.
@@ -30,7 +32,7 @@ import sys
 import tempfile
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from . import checks
@@ -108,15 +110,40 @@ class Field:
 
 
 @dataclass(frozen=True)
+class Renamed:
+    """A key that presets saved by an earlier KeyRig hold, read as the key it became.
+
+    The old value is the new one's with ``offset`` taken from each number, so it is checked against
+    the new field's limits moved by ``offset`` (errors name the old key, as the file does) and read
+    as old + offset.  FFD presets held ``divisions``, degrees per axis, where they now hold
+    ``resolution``, control points per axis: ``Renamed("divisions", "resolution", offset=1)``."""
+
+    #: The key as earlier presets wrote it, e.g. "divisions".
+    old: str
+    #: The field it is read as, e.g. "resolution".
+    new: str
+    #: What is added to each number of the old value (an INT or FLOAT field's).
+    offset: int = 0
+
+
+@dataclass(frozen=True)
 class Schema:
-    """The values a preset of one family, applied to one target, may set."""
+    """The values a preset of one family, applied to one target, may set, and the keys earlier
+    presets held in their place (read as today's, so no saved preset is lost)."""
 
     fields: tuple[Field, ...]
+    renamed: tuple[Renamed, ...] = ()
 
     def __post_init__(self) -> None:
         names = [field.name for field in self.fields]
         if len(set(names)) != len(names):
             raise ValueError(f"fields must have distinct names, got {names}")
+        for renamed in self.renamed:
+            field = self.get(renamed.new)
+            if field is None or renamed.old in names:
+                raise ValueError(f"renamed {renamed.old!r} must name a field it became and no field of its own")
+            if renamed.offset and field.kind not in {"INT", "FLOAT"}:
+                raise ValueError(f"renamed {renamed.old!r} can move only the numbers of an INT or FLOAT field")
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -217,19 +244,44 @@ def parse(data: bytes, schema: Schema, source: str) -> tuple[str, dict[str, obje
 
 def validate(values: object, schema: Schema, source: str) -> dict[str, object]:
     """``values`` checked against ``schema``: every key a field of it, every value of the field's
-    kind and length, within its hard limits, an enum item it lists.  Returns a new dict (arrays as
-    tuples, FLOAT values as floats); raises ValueError naming ``source`` and the key."""
+    kind and length, within its hard limits, an enum item it lists; a renamed key is read as the
+    key it became.  Returns a new dict (arrays as tuples, FLOAT values as floats); raises
+    ValueError naming ``source`` and the key."""
     if not isinstance(values, Mapping):
         raise ValueError(f"{source}: values must be a table of property = value, got {_shown(values)}")
     if not values:
         raise ValueError(f"{source}: values must set at least one property")
+    renamed = {each.old: each for each in schema.renamed}
     checked: dict[str, object] = {}
     for key, value in values.items():
+        if key in renamed:
+            checked[renamed[key].new] = _renamed_value(renamed[key], schema, values, source)
+            continue
         field = schema.get(key)
         if field is None:
             raise ValueError(f"{source}: unknown key {_shown(key)} (known: {', '.join(schema.names)})")
         checked[key] = _value(field, value, source)
     return checked
+
+
+def _renamed_value(renamed: Renamed, schema: Schema, values: Mapping[str, object], source: str) -> object:
+    """The value of ``renamed.old`` in ``values`` as its new field's: checked against that field's
+    limits less the offset, then moved by it."""
+    if renamed.new in values:
+        raise ValueError(f"{source}: sets both {renamed.old} and {renamed.new} (an earlier name for it): "
+                         f"keep {renamed.new} only")
+    field = schema.get(renamed.new)
+    old_field = replace(
+        field, name=renamed.old,
+        minimum=None if field.minimum is None else field.minimum - renamed.offset,
+        maximum=None if field.maximum is None else field.maximum - renamed.offset,
+    )
+    value = _value(old_field, values[renamed.old], source)
+    if not renamed.offset:
+        return value
+    if field.length:
+        return tuple(item + renamed.offset for item in value)
+    return value + renamed.offset
 
 
 def dumps(description: str, values: Mapping[str, object]) -> str:

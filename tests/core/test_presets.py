@@ -429,6 +429,44 @@ def test_removing_deletes_user_presets_only(tmp_path: Path) -> None:
         library.remove("Mine")
 
 
+# FFD presets before control points: divisions, degrees per axis, are resolution - 1.
+POINTS = presets.Schema(
+    (presets.Field("resolution", "INT", length=3, minimum=1, maximum=65), presets.Field("basis", "STRING")),
+    renamed=(presets.Renamed("divisions", "resolution", offset=1),),
+)
+
+
+def test_a_renamed_key_reads_as_the_key_it_became_moved_by_its_offset() -> None:
+    _, values = presets.parse(b"keyrig_preset = 1\n[values]\ndivisions = [1, 2, 3]\nbasis = 'LINEAR'\n", POINTS, "Old.toml")
+    assert values == {"resolution": (2, 3, 4), "basis": "LINEAR"}
+    # Today's key reads as it is, and a saved preset holds only today's key.
+    assert presets.validate({"resolution": [2, 3, 4]}, POINTS, "New.toml") == {"resolution": (2, 3, 4)}
+    assert "divisions" not in presets.dumps("", values)
+
+
+@pytest.mark.parametrize("values, message", [
+    # The old key's limits are the new field's less the offset, and errors name the key the file holds.
+    ({"divisions": [0, 0, 65]}, r"Old\.toml: divisions\[2\] must be in \[0, 64\], got 65"),
+    ({"divisions": [-1, 0, 0]}, r"Old\.toml: divisions\[0\] must be in \[0, 64\], got -1"),
+    ({"divisions": [1, 1]}, r"Old\.toml: divisions must be a list of 3 values, got \[1, 1\]"),
+    ({"divisions": [1, 1, 1], "resolution": [2, 2, 2]},
+     r"Old\.toml: sets both divisions and resolution \(an earlier name for it\): keep resolution only"),
+])
+def test_a_renamed_key_is_checked_in_its_own_terms(values: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        presets.validate(values, POINTS, "Old.toml")
+
+
+def test_a_renamed_key_must_become_a_field_and_offset_only_numbers() -> None:
+    fields = POINTS.fields
+    with pytest.raises(ValueError, match="renamed 'divisions' must name a field it became and no field of its own"):
+        presets.Schema(fields, renamed=(presets.Renamed("divisions", "points"),))
+    with pytest.raises(ValueError, match="renamed 'resolution' must name a field it became and no field of its own"):
+        presets.Schema(fields, renamed=(presets.Renamed("resolution", "resolution"),))
+    with pytest.raises(ValueError, match="renamed 'kind' can move only the numbers of an INT or FLOAT field"):
+        presets.Schema(fields, renamed=(presets.Renamed("kind", "basis", offset=1),))
+
+
 def test_a_schema_refuses_duplicate_fields_and_unknown_kinds() -> None:
     with pytest.raises(ValueError, match="fields must have distinct names"):
         presets.Schema((presets.Field("a", "INT"), presets.Field("a", "FLOAT")))
