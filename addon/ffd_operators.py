@@ -1,6 +1,9 @@
 """The FFD operators: add a live Bernstein lattice to meshes, and reset, re-resolve, apply, bake
 and remove it.
 
+A lattice's size is its *resolution*, control points per axis, as Blender's own Lattice counts
+them; the core counts degrees, one less.
+
 Every operator finds its work first and checks all of it (the objects, their modes, libraries,
 cages and meshes) before it changes anything, so a refusal leaves the file as it was. They act on
 the object named by ``target`` (for scripts) or, when that is empty, on the selected objects; a
@@ -38,6 +41,11 @@ OUTSIDE = (
      "(B-spline and linear always clamp)"),
 )
 
+#: The most control points per axis (the core's highest degree, plus one).
+MAX_RESOLUTION = ffd.MAX_DEGREE + 1
+#: The most a script may ask for, the old Divisions' 64 in points: a larger resolution is refused
+#: with a reason, where a property's hard maximum at MAX_RESOLUTION would clamp it without a word.
+_MAX_ASKED = 65
 #: Above this many control points the modifier costs more than Blender's own Lattice (measured:
 #: benchmarks/bench_ffd.py); the operator says so.
 COSTLY_POINTS = 6**3
@@ -52,25 +60,33 @@ class Refusal(Exception):
     """A reason, in the user's words, why an operator does nothing."""
 
 
-def _divisions(value: Iterable[int]) -> tuple[int, int, int]:
-    degrees = tuple(int(item) for item in value)
-    if max(degrees) > ffd.MAX_DEGREE:
+def _degrees(resolution: Iterable[int]) -> tuple[int, int, int]:
+    """The core's degrees per axis for ``resolution``, control points per axis: one less each."""
+    points = tuple(int(item) for item in resolution)
+    if max(points) > MAX_RESOLUTION:
         raise Refusal(
-            f"Divisions {degrees} are refused: at most {ffd.MAX_DEGREE} per axis. The modifier's "
-            f"cost grows with the control points: {(ffd.MAX_DEGREE + 1) ** 3} at {ffd.MAX_DEGREE}³ "
+            f"Resolution {points} is refused: at most {MAX_RESOLUTION} control points per axis. The "
+            f"modifier's cost grows with the control points: {MAX_RESOLUTION ** 3} at {MAX_RESOLUTION}³ "
             "already evaluate about 10× slower than Blender's Lattice"
         )
-    return degrees
+    return tuple(count - 1 for count in points)
+
+
+def _resolution(more: str = "") -> IntVectorProperty:
+    """A ``resolution`` property: control points per axis, 3×3×3 unless given; ``more`` ends its
+    tooltip."""
+    return IntVectorProperty(
+        name="Resolution", size=3, default=(3, 3, 3), min=1, max=_MAX_ASKED, soft_max=MAX_RESOLUTION,
+        description="Control points per axis (u, v, w), as Blender's Lattice counts them: 2 is "
+        f"trilinear, 3 quadratic, 4 cubic; 1 gives a single layer on that axis. At most {MAX_RESOLUTION}"
+        + more,
+    )
 
 
 class LatticeProperties:
     """The options of a new FFD, shared by ``keyrig.ffd_add`` and the panel's settings."""
 
-    divisions: IntVectorProperty(
-        name="Divisions", size=3, default=(2, 2, 2), min=0, max=64, soft_max=6,
-        description="Degree per axis (s, t, u): the cage has (l+1)×(m+1)×(n+1) control points. "
-        f"At most {ffd.MAX_DEGREE}; 0 gives a single layer on that axis",
-    )
+    resolution: _resolution()
     basis: EnumProperty(name="Basis", items=BASES, default="BERNSTEIN",
                         description="The basis functions along each axis")
     orientation: EnumProperty(name="Fit Along", items=ORIENTATIONS, default="LOCAL",
@@ -84,7 +100,7 @@ class LatticeProperties:
 
 
 PRESETS = preset_library.Family(
-    "ffd", "FFD", settings="keyrig_ffd", keys=("divisions", "basis", "orientation", "padding", "outside"))
+    "ffd", "FFD", settings="keyrig_ffd", keys=("resolution", "basis", "orientation", "padding", "outside"))
 
 
 def _object(name: str) -> bpy.types.Object:
@@ -155,8 +171,8 @@ def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, paddin
     return lattice
 
 
-def draw_divisions(layout: bpy.types.UILayout, data, name: str, text: str) -> None:
-    """An (l, m, n) property as one row of three fields under a split label, as Blender draws a
+def draw_resolution(layout: bpy.types.UILayout, data, name: str, text: str) -> None:
+    """A (u, v, w) property as one row of three fields under a split label, as Blender draws a
     vector's components in a narrow sidebar (a column of three wastes the height)."""
     split = layout.split(factor=0.4, align=True)
     split.use_property_split = False  # inherited, it would stack the three fields again
@@ -249,7 +265,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         layout.use_property_split = True
-        draw_divisions(layout, self, "divisions", "Divisions")
+        draw_resolution(layout, self, "resolution", "Resolution")
         for name in ("basis", "orientation", "padding", "strength", "outside"):
             layout.prop(self, name)
         obj = context.active_object
@@ -266,7 +282,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
         return super().execute(context)
 
     def run(self, context: bpy.types.Context) -> str:
-        degrees = _divisions(self.divisions)
+        degrees = _degrees(self.resolution)
         for name in ("padding", "strength"):
             if not math.isfinite(getattr(self, name)):
                 raise Refusal(f"{name.capitalize()} must be a finite number, got {getattr(self, name)}")
@@ -349,6 +365,22 @@ def _reset_edit_mesh(cage: bpy.types.Object) -> None:
     bmesh.update_edit_mesh(cage.data)
 
 
+def start_at_current_size(operator: bpy.types.Operator, context: bpy.types.Context) -> list[ffd_rig.Rig]:
+    """The rigs ``keyrig.ffd_set_resolution`` will change, its ``resolution`` set to the first
+    one's current control points unless the caller gave one; empty if there is none (execute
+    then says why)."""
+    try:
+        work = rigs(context, operator.target)
+    except Refusal:
+        return []
+    properties = operator.properties
+    # A value Blender brings back from the last run is a ghost, not set (is_property_set's
+    # default): the dialog starts at this rig's size, not at the size the last one was given.
+    if not properties.is_property_set("resolution"):
+        operator.resolution = [degree + 1 for degree in work[0].lattice.degrees]
+    return work
+
+
 class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
     """Change the cage's number of control points, keeping the deformation: exactly, by Bernstein
     degree elevation, when no axis gets fewer points; otherwise by a least-squares refit"""
@@ -356,14 +388,22 @@ class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
     bl_idname = "keyrig.ffd_set_resolution"
     bl_label = "Set FFD Resolution"
 
-    divisions: IntVectorProperty(
-        name="Divisions", size=3, default=(3, 3, 3), min=0, max=64, soft_max=6,
-        description=f"The new degree per axis (at most {ffd.MAX_DEGREE}); raising a Bernstein "
-        "cage's degrees keeps its deformation exactly",
-    )
+    resolution: _resolution("; adding points to a Bernstein cage keeps its deformation exactly")
+
+    def draw(self, context: bpy.types.Context) -> None:
+        self.layout.use_property_split = True
+        draw_resolution(self.layout, self, "resolution", "Resolution")
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        work = start_at_current_size(self, context)
+        if not work:
+            return self.execute(context)
+        where = f"'{work[0].obj.name}'" if len(work) == 1 else _plural(len(work), "object")
+        return context.window_manager.invoke_props_dialog(
+            self, title=f"Set the FFD Resolution of {where}", confirm_text="Set Resolution")
 
     def run(self, context: bpy.types.Context) -> str:
-        degrees = _divisions(self.divisions)
+        degrees = _degrees(self.resolution)
         work = rigs(context, self.target)
         plans = []
         for rig in work:

@@ -2,7 +2,9 @@
 
 The panel shows the active object's KeyRig FFD (or, when a cage is active, the FFD it drives):
 its modifier's live inputs, a warning when the cage or the node group cannot drive it, and the reset,
-resolution, apply, bake and remove buttons; below, the options and button for a new FFD.
+resolution, apply, bake and remove buttons; below, the options and button for a new FFD.  Sizes are
+control points per axis, as Blender's Lattice counts them; Set Resolution… asks in a dialog that
+starts at the FFD's current size.
 """
 
 from __future__ import annotations
@@ -10,10 +12,8 @@ from __future__ import annotations
 import textwrap
 
 import bpy
-from bpy.props import IntVectorProperty
 
 from . import ffd_nodes, ffd_rig, node_inputs, preset_library, sidebar
-from .core import ffd
 from .ffd_operators import (
     PRESETS,
     KEYRIG_OT_ffd_add,
@@ -23,7 +23,7 @@ from .ffd_operators import (
     KEYRIG_OT_ffd_reset,
     KEYRIG_OT_ffd_set_resolution,
     LatticeProperties,
-    draw_divisions,
+    draw_resolution,
 )
 
 #: Characters per line of a wrapped warning in the sidebar at its default width.
@@ -31,12 +31,7 @@ _WRAP = 38
 
 
 class KEYRIG_PG_ffd(LatticeProperties, bpy.types.PropertyGroup):
-    """The FFD panel's options for new lattices, and the resolution its button sets."""
-
-    resolution: IntVectorProperty(
-        name="Resolution", size=3, default=(3, 3, 3), min=0, max=64, soft_max=6,
-        description=f"Degrees per axis for Set Resolution (at most {ffd.MAX_DEGREE})",
-    )
+    """The FFD panel's options for new lattices."""
 
 
 def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
@@ -60,7 +55,7 @@ def _warning(layout: bpy.types.UILayout, text: str) -> None:
         column.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
 
 
-def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.Rig) -> None:
+def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     modifier = rig.modifier
     ids = node_inputs.identifiers(modifier.node_group)
     box = layout.box()
@@ -88,11 +83,8 @@ def _draw_rig(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, rig: ffd_rig.
     row = box.row(align=True)
     _button(row, KEYRIG_OT_ffd_apply, rig, text="Apply", icon="CHECKMARK")
     _button(row, KEYRIG_OT_ffd_bake_shape_key, rig, text="Bake Shape Key", icon="SHAPEKEY_DATA")
-    column = box.column(align=True)
-    draw_divisions(column, settings, "resolution", "Resolution")
-    button = _button(column, KEYRIG_OT_ffd_set_resolution, rig, text="Set Resolution",
-                     icon="MOD_SUBSURF")
-    button.divisions = settings.resolution
+    # A dialog, starting at the cage's own size.
+    _button(box, KEYRIG_OT_ffd_set_resolution, rig, text="Set Resolution…", icon="MOD_SUBSURF")
 
 
 def _button(layout: bpy.types.UILayout, operator: type, rig: ffd_rig.Rig, **options):
@@ -106,11 +98,11 @@ def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd) -> None:
     box.label(text="New FFD", icon="ADD")
     column = box.column()
     column.use_property_split = True
-    draw_divisions(column, settings, "divisions", "Divisions")
+    draw_resolution(column, settings, "resolution", "Resolution")
     for name in ("basis", "orientation", "padding", "outside"):
         column.prop(settings, name)
     button = box.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
-    for name in ("divisions", "basis", "orientation", "padding", "outside"):
+    for name in ("resolution", "basis", "orientation", "padding", "outside"):
         setattr(button, name, getattr(settings, name))
 
 
@@ -128,7 +120,7 @@ class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
         settings = context.scene.keyrig_ffd
         rig = active_rig(context)
         if rig is not None:
-            _draw_rig(self.layout, settings, rig)
+            _draw_rig(self.layout, rig)
         _draw_new(self.layout, settings)
 
 

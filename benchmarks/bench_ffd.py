@@ -69,8 +69,8 @@ def _native(obj: bpy.types.Object, points_per_axis: int) -> float:
     return seconds
 
 
-def _keyrig(keyrig, obj: bpy.types.Object, degree: int) -> float:
-    assert bpy.ops.keyrig.ffd_add(divisions=(degree,) * 3, target=obj.name) == {"FINISHED"}
+def _keyrig(keyrig, obj: bpy.types.Object, count: int) -> float:
+    assert bpy.ops.keyrig.ffd_add(resolution=(count,) * 3, target=obj.name) == {"FINISHED"}
     modifier = keyrig.ffd_rig.find_modifier(obj)
     cage = keyrig.ffd_rig.cage_of(modifier)
 
@@ -139,14 +139,13 @@ def run() -> None:
     bpy.ops.wm.read_homefile(use_empty=True)
     points = _points()
     print(f"FFD modifier, {VERTICES:,} vertices, re-evaluation after moving one point, median of 7")
-    for degree in (1, 3, 5):
+    for count in (2, 4, 6):
         bpy.ops.wm.read_homefile(use_empty=True)
         obj = _mesh_object("Mesh", points)
-        count = degree + 1
         native = _native(obj, count)
         print_ratio(f"Blender's Lattice modifier, {count}^3 points", native, "native", native)
-        seconds = _keyrig(keyrig, obj, degree)
+        seconds = _keyrig(keyrig, obj, count)
         print_ratio(f"KeyRig FFD (Bernstein), {count}^3 points", seconds, "native", native)
-        if degree == 3:
+        if count == 4:
             print("baking the 4^3 FFD into a shape key, median of 3")
             _bake(keyrig, obj, points)

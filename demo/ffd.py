@@ -66,7 +66,8 @@ def build_ffd_scene(keyrig: ModuleType) -> bpy.types.Scene:
         original.select_set(False)
         deformed.select_set(True)
         bpy.context.view_layer.objects.active = deformed
-        result = bpy.ops.keyrig.ffd_add(divisions=DEGREES, basis="BERNSTEIN", padding=0.05)
+        result = bpy.ops.keyrig.ffd_add(resolution=[degree + 1 for degree in DEGREES], basis="BERNSTEIN",
+                                        padding=0.05)
         if result != {"FINISHED"}:
             raise RuntimeError(f"keyrig.ffd_add returned {result}")
         # The cage deforms the subdivided surface: put the FFD after the subdivision.

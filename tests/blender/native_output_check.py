@@ -50,11 +50,11 @@ def main(zip_path: str, blend_path: str) -> None:
     names = [f"Deformed {basis}" for basis in ("BERNSTEIN", "BSPLINE", "LINEAR")]
     for name in names:
         mesh_object(name, cloud())
-        assert bpy.ops.keyrig.ffd_add(divisions=(2, 3, 4), basis=name.split()[1]) == {"FINISHED"}
+        assert bpy.ops.keyrig.ffd_add(resolution=(3, 4, 5), basis=name.split()[1]) == {"FINISHED"}
         move_cage(bpy.context.active_object, seed=len(name))
     meshes = {name: evaluated(bpy.data.objects[name]) for name in names}
     mesh_object("Unusable Cage", cloud())
-    assert bpy.ops.keyrig.ffd_add(divisions=(2, 2, 2)) == {"FINISHED"}
+    assert bpy.ops.keyrig.ffd_add(resolution=(3, 3, 3)) == {"FINISHED"}
     cage = bpy.context.active_object
     move_cage(cage, seed=1)
     cage.data.attributes.remove(cage.data.attributes["keyrig_rest"])

@@ -823,7 +823,7 @@ def test_item_32_keyrig_properties_live_on_the_scene_and_are_overridable(keyrig)
 @pytest.mark.parametrize("operator", ["ffd_apply", "ffd_bake_shape_key"])
 def test_item_33_baking_refuses_an_object_in_edit_mode(keyrig, scene, run, operator) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage_of(keyrig, obj).select_set(False)
     bpy.context.view_layer.objects.active = obj
     before = original(obj)
@@ -839,7 +839,7 @@ def test_item_33_baking_refuses_an_object_in_edit_mode(keyrig, scene, run, opera
 
 def test_item_33_a_new_resolution_for_a_cage_in_edit_mode_survives_leaving_it(keyrig, scene, run) -> None:
     with editing_a_moved_cage(keyrig, run, seed=33) as (obj, shown):
-        result, message = run("ffd_set_resolution", divisions=(3, 3, 3), target="Blob")
+        result, message = run("ffd_set_resolution", resolution=(4, 4, 4), target="Blob")
     cage = cage_of(keyrig, bpy.data.objects["Blob"])
     if result == {"CANCELLED"}:
         assert "Edit Mode" in message and len(cage.data.vertices) == 27
@@ -858,7 +858,7 @@ def test_item_37_a_rotated_mirrored_object_deforms_as_the_reference_and_by_hand(
     obj.scale = (-1.0, 2.0, 0.5)
     bpy.context.view_layer.update()
     degrees = (2, 1, 3)
-    assert run("ffd_add", divisions=degrees, orientation="WORLD")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=[degree + 1 for degree in degrees], orientation="WORLD")[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     cage.rotation_euler = (0.0, 0.0, 0.5)
     cage.scale = (1.0, -1.0, 1.0)
@@ -887,7 +887,7 @@ def test_item_37_a_rotated_mirrored_object_deforms_as_the_reference_and_by_hand(
 
 def test_item_40_a_one_vertex_mesh_gets_a_finite_identity_cage(keyrig, scene, run) -> None:
     obj = mesh_object("Dot", np.array([[0.5, -0.25, 2.0]]))
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = original(cage_of(keyrig, obj))
     assert np.isfinite(cage).all() and np.ptp(cage, axis=0).min() > 0
     np.testing.assert_allclose(evaluated(obj), [[0.5, -0.25, 2.0]], rtol=0, atol=1e-6)

@@ -54,7 +54,7 @@ def test_nan_coordinates_are_refused_naming_the_vertex(keyrig, scene, run) -> No
 def test_a_flat_selection_gets_a_minimum_thickness(keyrig, scene, run) -> None:
     grid = np.array([[x, y, 0.0] for x in np.linspace(-1, 1, 5) for y in np.linspace(-1, 1, 5)])
     obj = mesh_object("Plane", grid)
-    assert run("ffd_add", divisions=(2, 2, 2), padding=0.0)[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3), padding=0.0)[0] == {"FINISHED"}
     cage = original(cage_of(keyrig, obj))
     thickness = np.ptp(cage[:, 2])
     assert thickness == pytest.approx(0.02, rel=1e-5)  # 1% of the plane's size, 2
@@ -63,17 +63,20 @@ def test_a_flat_selection_gets_a_minimum_thickness(keyrig, scene, run) -> None:
     assert np.isfinite(evaluated(obj)).all()
 
 
-@pytest.mark.parametrize("divisions", [(13, 2, 2), (2, 2, 64)])
-def test_degrees_above_12_are_refused(keyrig, scene, run, divisions) -> None:
+@pytest.mark.parametrize("resolution", [(14, 3, 3), (3, 3, 65)])
+def test_more_than_13_points_per_axis_are_refused(keyrig, scene, run, resolution) -> None:
     mesh_object("Blob", cloud())
-    result, message = run("ffd_add", divisions=divisions)
-    assert result == {"CANCELLED"} and "at most 12 per axis" in message
+    result, message = run("ffd_add", resolution=resolution)
+    # Refused with the reason, not clamped to 13 by the property without a word.
+    assert result == {"CANCELLED"} and message.startswith(
+        f"Resolution {resolution} is refused: at most 13 control points per axis. The modifier's cost grows "
+        "with the control points: 2197 at 13³ already evaluate about 10× slower than Blender's Lattice")
     _unchanged({"Blob"})
 
 
 def test_large_cages_are_allowed_with_a_note_on_cost(keyrig, scene, run) -> None:
     mesh_object("Blob", cloud())
-    result, message = run("ffd_add", divisions=(7, 7, 7))
+    result, message = run("ffd_add", resolution=(8, 8, 8))
     assert result == {"FINISHED"} and "512 control points evaluate slower" in message
 
 
@@ -81,7 +84,7 @@ def test_a_deleted_cage_makes_the_modifier_a_no_op_and_the_panel_warn(keyrig, sc
     from test_ffd_ui import draw_panel
 
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=2)
     bpy.data.objects.remove(cage_of(keyrig, obj))
     bpy.context.view_layer.objects.active = obj
@@ -96,7 +99,7 @@ def test_a_deleted_cage_makes_the_modifier_a_no_op_and_the_panel_warn(keyrig, sc
 
 def test_a_renamed_cage_keeps_working(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     cage.name = "Something Else"
     move_cage(cage, seed=3)
@@ -107,10 +110,10 @@ def test_a_renamed_cage_keeps_working(keyrig, scene, run) -> None:
 
 def test_a_cage_with_lost_vertices_is_reported(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     cage.data.vertices.add(1)
-    result, message = run("ffd_set_resolution", divisions=(3, 3, 3), target="Blob")
+    result, message = run("ffd_set_resolution", resolution=(4, 4, 4), target="Blob")
     assert result == {"CANCELLED"} and "28 vertices, not the 27 control points" in message
 
 
@@ -163,7 +166,7 @@ def test_a_shared_mesh_is_applied_once_per_object(keyrig, scene, run) -> None:
     second.location = (5.0, 0.0, 0.0)
     second.select_set(True)
     rest = original(first)
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     for obj in (first, second):
         move_cage(cage_of(keyrig, obj), seed=len(obj.name))
     shown = {obj.name: evaluated(obj) for obj in (first, second)}
@@ -180,7 +183,7 @@ def test_a_shared_mesh_is_applied_once_per_object(keyrig, scene, run) -> None:
 def test_applying_a_mesh_with_shape_keys_is_refused(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
     obj.shape_key_add(name="Basis")
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     result, message = run("ffd_apply", target="Blob")
     assert result == {"CANCELLED"} and "Bake to Shape Key" in message
     assert modifier_of(obj)
@@ -232,7 +235,7 @@ def test_an_unusable_cage_leaves_the_mesh_unchanged_and_the_panel_says_why(keyri
 
     breaking, reason = UNUSABLE_CAGES[fault]
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     move_cage(cage, seed=13)
     assert np.abs(evaluated(obj) - original(obj)).max() > 1e-3  # a working cage does move it
@@ -289,7 +292,7 @@ def test_a_broken_node_group_is_rebuilt_not_reused(keyrig, scene, run, fault) ->
     from test_ffd_ui import draw_panel
 
     first = mesh_object("First", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     broken = modifier_of(first).node_group.name
     BROKEN_GROUPS[fault]()
     labels = " ".join(draw_panel(keyrig).calls["label"])
@@ -298,7 +301,7 @@ def test_a_broken_node_group_is_rebuilt_not_reused(keyrig, scene, run, fault) ->
     result, message = run("ffd_apply", target="First")
     assert result == {"CANCELLED"} and "is broken" in message and modifier_of(first), message
     second = mesh_object("Second", cloud(seed=1))
-    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    result, message = run("ffd_add", resolution=(3, 3, 3), target="Second")
     assert result == {"FINISHED"}, message
     # Both the new FFD and the one that ran the broken group now deform, on one sound group.
     for seed, obj in enumerate((second, first)):
@@ -309,11 +312,11 @@ def test_a_broken_node_group_is_rebuilt_not_reused(keyrig, scene, run, fault) ->
 
 def test_a_renamed_nested_group_is_still_reused(keyrig, scene, run) -> None:
     first = mesh_object("First", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     _keyrig_group("layer").name = "Renamed by a user"
     groups = set(bpy.data.node_groups)
     second = mesh_object("Second", cloud(seed=1))
-    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    result, message = run("ffd_add", resolution=(3, 3, 3), target="Second")
     assert result == {"FINISHED"} and "rebuilt" not in message
     assert set(bpy.data.node_groups) == groups
     for seed, obj in enumerate((first, second)):
@@ -324,7 +327,7 @@ def test_keyrigs_tag_on_a_users_own_group_is_not_trusted(keyrig, scene, run) -> 
     from test_ffd_ui import draw_panel
 
     first = mesh_object("First", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     tag = modifier_of(first).node_group["keyrig_ffd"].to_dict()
     assert run("ffd_remove", target="First")[0] == {"FINISHED"}
     own = bpy.data.node_groups.new("My Deformer", "GeometryNodeTree")
@@ -334,7 +337,7 @@ def test_keyrigs_tag_on_a_users_own_group_is_not_trusted(keyrig, scene, run) -> 
     users.modifiers.new("Own Nodes", "NODES").node_group = own
     # The user's modifier is not a KeyRig FFD: the panel offers a new FFD, with no traceback.
     assert [idname for idname, *_ in draw_panel(keyrig).calls["operator"]] == ["keyrig.ffd_add"]
-    result, message = run("ffd_add", divisions=(2, 2, 2), target="First")
+    result, message = run("ffd_add", resolution=(3, 3, 3), target="First")
     assert result == {"FINISHED"}, message
     assert modifier_of(first).node_group != own and not own.nodes and own.use_fake_user
     assert users.modifiers["Own Nodes"].node_group == own
@@ -345,7 +348,7 @@ def test_a_group_of_an_older_recipe_is_trusted_as_it_is(keyrig, scene, run) -> N
     from test_ffd_ui import draw_panel
 
     first = mesh_object("First", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     old = modifier_of(first).node_group
     for tree in bpy.data.node_groups:  # as a file from KeyRig's first recipe has them
         tree["keyrig_ffd"]["recipe"] = 1
@@ -353,7 +356,7 @@ def test_a_group_of_an_older_recipe_is_trusted_as_it_is(keyrig, scene, run) -> N
     labels = " ".join(draw_panel(keyrig).calls["label"])
     assert "broken" not in labels, labels
     mesh_object("Second", cloud(seed=1))
-    result, message = run("ffd_add", divisions=(2, 2, 2), target="Second")
+    result, message = run("ffd_add", resolution=(3, 3, 3), target="Second")
     assert result == {"FINISHED"} and "rebuilt" not in message, message
     assert modifier_of(first).node_group == old and modifier_of(bpy.data.objects["Second"]).node_group != old
     _deforms_like_the_core(keyrig, first, seed=5)
@@ -363,7 +366,7 @@ def test_a_group_of_an_older_recipe_is_trusted_as_it_is(keyrig, scene, run) -> N
 @pytest.mark.parametrize("option", ["padding", "strength"])
 def test_a_nan_padding_or_strength_is_refused(keyrig, scene, run, option) -> None:
     mesh_object("Blob", cloud())
-    result, message = run("ffd_add", divisions=(2, 2, 2), **{option: float("nan")})
+    result, message = run("ffd_add", resolution=(3, 3, 3), **{option: float("nan")})
     assert result == {"CANCELLED"} and f"{option.capitalize()} must be a finite number" in message
     _unchanged({"Blob"})
 
@@ -372,7 +375,7 @@ def test_a_nan_padding_or_strength_is_refused(keyrig, scene, run, option) -> Non
 def test_a_cage_beyond_single_precision_is_refused(keyrig, scene, run, scale, padding) -> None:
     # Geometry Nodes' float32 sums of squares overflow past about 1e19: NaN, where this was added.
     mesh_object("Blob", cloud() * scale)
-    result, message = run("ffd_add", divisions=(2, 2, 2), padding=padding)
+    result, message = run("ffd_add", resolution=(3, 3, 3), padding=padding)
     assert result == {"CANCELLED"} and "The cage around 'Blob' would reach" in message
     assert "beyond ±1e+15" in message
     _unchanged({"Blob"})
@@ -381,7 +384,7 @@ def test_a_cage_beyond_single_precision_is_refused(keyrig, scene, run, scale, pa
 def test_coordinates_up_to_1e15_get_an_identity_ffd(keyrig, scene, run) -> None:
     points = cloud() * 1e14
     obj = mesh_object("Blob", points)
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     assert np.abs(evaluated(obj) - points).max() <= 1e-6 * 1e14
 
 
@@ -392,12 +395,12 @@ def test_a_zero_scale_is_refused_and_warned_about(keyrig, scene, run) -> None:
     obj.scale = (1.0, 0.0, 1.0)
     bpy.context.view_layer.update()
     for orientation in ("LOCAL", "WORLD"):
-        result, message = run("ffd_add", divisions=(2, 2, 2), orientation=orientation)
+        result, message = run("ffd_add", resolution=(3, 3, 3), orientation=orientation)
         assert result == {"CANCELLED"} and "'Blob' has a zero scale on some axis" in message
     _unchanged({"Blob"})
     obj.scale = (1.0, 1e-30, 1.0)  # tiny still inverts: the FFD works
     bpy.context.view_layer.update()
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     assert np.abs(evaluated(obj) - original(obj)).max() <= 1e-6
     obj.scale = (0.0, 0.0, 0.0)  # keyed to vanish, say
     bpy.context.view_layer.update()
@@ -421,7 +424,7 @@ def test_a_cage_point_at_nan_is_refused_until_reset(keyrig, scene, run) -> None:
     from test_ffd_ui import draw_panel
 
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     _nan_cage_point(cage)
     before = original(obj)
@@ -429,7 +432,7 @@ def test_a_cage_point_at_nan_is_refused_until_reset(keyrig, scene, run) -> None:
     labels = " ".join(draw_panel(keyrig).calls["label"])
     assert "at NaN or infinity (point 4 first)" in labels, labels
     for operator, options in (("ffd_apply", {}), ("ffd_bake_shape_key", {}),
-                              ("ffd_set_resolution", {"divisions": (3, 3, 3)})):
+                              ("ffd_set_resolution", {"resolution": (4, 4, 4)})):
         result, message = run(operator, target="Blob", **options)
         assert result == {"CANCELLED"} and "Reset Cage puts them back at rest" in message, (operator, message)
     np.testing.assert_array_equal(original(obj), before)
@@ -442,7 +445,7 @@ def test_a_cage_point_at_nan_is_refused_until_reset(keyrig, scene, run) -> None:
 
 def test_baking_a_mesh_with_a_vertex_at_nan_is_refused_naming_it(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     points = original(obj)
     points[7, 1] = np.nan
     obj.data.vertices.foreach_set("co", points.astype(np.float32).ravel())

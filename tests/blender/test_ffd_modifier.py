@@ -91,7 +91,7 @@ def editing_a_moved_cage(keyrig, run, seed: int) -> Iterator[tuple[bpy.types.Obj
     """A Blob with a 3×3×3 FFD whose cage is moved, then in Edit Mode for the block: yields the
     Blob and its deformed positions as shown before Edit Mode; leaves Edit Mode after."""
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     move_cage(cage, seed=seed)
     shown = evaluated(obj)
@@ -121,7 +121,7 @@ def box_size(keyrig, obj, degrees, basis) -> float:
 @pytest.mark.parametrize("degrees", DEGREES)
 def test_evaluated_mesh_matches_the_core_reference(keyrig, scene, run, degrees, basis) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=degrees, basis=basis)[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=[degree + 1 for degree in degrees], basis=basis)[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     assert len(cage.data.vertices) == np.prod(np.add(degrees, 1))
     moved = move_cage(cage, seed=sum(degrees))
@@ -132,7 +132,7 @@ def test_evaluated_mesh_matches_the_core_reference(keyrig, scene, run, degrees, 
 def test_the_cage_fits_the_mesh_bounds_with_padding(keyrig, scene, run) -> None:
     points = cloud()
     obj = mesh_object("Blob", points)
-    assert run("ffd_add", divisions=(2, 3, 4), padding=0.1)[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 4, 5), padding=0.1)[0] == {"FINISHED"}
     lattice = frame(keyrig, obj, (2, 3, 4), "BERNSTEIN")
     low, high = points.min(axis=0), points.max(axis=0)
     np.testing.assert_allclose(lattice.origin, low - 0.1 * (high - low), rtol=0, atol=1e-6)
@@ -151,7 +151,7 @@ def test_rotated_scaled_objects_and_moved_cages_match_the_reference(keyrig, scen
     bpy.context.view_layer.update()
     degrees = (3, 2, 4)
     # World-aligned on a rotated, non-uniformly scaled object: a sheared frame in its local space.
-    assert run("ffd_add", divisions=degrees, orientation="WORLD")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=[degree + 1 for degree in degrees], orientation="WORLD")[0] == {"FINISHED"}
     lattice = frame(keyrig, obj, degrees, "BERNSTEIN")
     axes = lattice.axes / np.linalg.norm(lattice.axes, axis=1)[:, None]
     cosines = axes @ axes.T - np.eye(3)
@@ -173,7 +173,7 @@ def test_rotated_scaled_objects_and_moved_cages_match_the_reference(keyrig, scen
 def test_an_untouched_cage_is_the_identity(keyrig, scene, run, basis) -> None:
     obj = mesh_object("Blob", cloud())
     obj.location = (1000.0, -500.0, 20.0)  # far from the origin, where Σ B·P_ijk loses digits
-    assert run("ffd_add", divisions=(4, 5, 3), basis=basis)[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(5, 6, 4), basis=basis)[0] == {"FINISHED"}
     assert np.abs(evaluated(obj) - original(obj)).max() <= 1e-6
 
 
@@ -181,7 +181,7 @@ def test_outside_the_box_clamps_or_extrapolates_like_the_core(keyrig, scene, run
     inside = cloud()
     obj = mesh_object("Blob", inside)
     degrees = (2, 2, 3)
-    assert run("ffd_add", divisions=degrees, outside="EXTRAPOLATE")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=[degree + 1 for degree in degrees], outside="EXTRAPOLATE")[0] == {"FINISHED"}
     outside = np.vstack([inside * 1.3, inside - 0.5])
     obj.data.vertices.add(len(outside) - len(inside))
     obj.data.vertices.foreach_set("co", outside.astype(np.float32).ravel())
@@ -202,7 +202,7 @@ def test_the_notes_bilinear_example_is_degree_1_1_0(keyrig, scene, run) -> None:
     # A flat grid at z = 0: a 2D box, so degree (1, 1, 0) has the 4 corners P00, P10, P01, P11.
     grid = np.array([[x, y, 0.0] for x in np.linspace(0, 2, 9) for y in np.linspace(0, 1, 7)])
     obj = mesh_object("Sheet", grid)
-    assert run("ffd_add", divisions=(1, 1, 0), padding=0.0)[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(2, 2, 1), padding=0.0)[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     corners = original(cage)
     assert len(corners) == 4
@@ -221,10 +221,10 @@ def test_the_notes_bilinear_example_is_degree_1_1_0(keyrig, scene, run) -> None:
 
 def test_degree_elevation_keeps_the_evaluated_mesh(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 1, 3))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 2, 4))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=11)
     before = evaluated(obj)
-    result, message = run("ffd_set_resolution", divisions=(4, 3, 5), target="Blob")
+    result, message = run("ffd_set_resolution", resolution=(5, 4, 6), target="Blob")
     assert result == {"FINISHED"} and "exact degree elevation" in message
     assert len(cage_of(keyrig, obj).data.vertices) == 5 * 4 * 6
     assert np.abs(evaluated(obj) - before).max() <= 1e-6 * box_size(keyrig, obj, (4, 3, 5), "BERNSTEIN")
@@ -232,9 +232,9 @@ def test_degree_elevation_keeps_the_evaluated_mesh(keyrig, scene, run) -> None:
 
 def test_lowering_the_resolution_refits_and_warns(keyrig, scene, run, capfd) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(4, 4, 4))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(5, 5, 5))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=2)
-    result, message = run("ffd_set_resolution", divisions=(2, 2, 2), target="Blob")
+    result, message = run("ffd_set_resolution", resolution=(3, 3, 3), target="Blob")
     assert result == {"FINISHED"} and "least-squares refit" in message
     assert len(cage_of(keyrig, obj).data.vertices) == 27
     assert modifier_of(obj).node_group.name.endswith("3×3×3")
@@ -242,11 +242,11 @@ def test_lowering_the_resolution_refits_and_warns(keyrig, scene, run, capfd) -> 
 
 def test_equal_degrees_share_one_node_group(keyrig, scene, run) -> None:
     first = mesh_object("First", cloud())
-    assert run("ffd_add", divisions=(2, 3, 4))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 4, 5))[0] == {"FINISHED"}
     second = mesh_object("Second", cloud(seed=1) + 5)
-    assert run("ffd_add", divisions=(2, 3, 4), target="Second")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 4, 5), target="Second")[0] == {"FINISHED"}
     third = mesh_object("Third", cloud(seed=2))
-    assert run("ffd_add", divisions=(3, 3, 3), target="Third")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(4, 4, 4), target="Third")[0] == {"FINISHED"}
     assert modifier_of(first).node_group == modifier_of(second).node_group
     assert modifier_of(third).node_group != modifier_of(first).node_group
 
@@ -264,7 +264,7 @@ def _undoable(run, operator: str, **options) -> None:
 
 def test_undo_removes_the_modifier_and_cage(keyrig, scene, run) -> None:
     mesh_object("Blob", cloud())
-    _undoable(run, "ffd_add", divisions=(2, 2, 2))
+    _undoable(run, "ffd_add", resolution=(3, 3, 3))
     assert len(bpy.data.objects) == 2
     bpy.ops.ed.undo()
     # Undo frees every Python reference to Blender data: look objects up again by name.
@@ -272,12 +272,12 @@ def test_undo_removes_the_modifier_and_cage(keyrig, scene, run) -> None:
     assert not [tree for tree in bpy.data.node_groups if "keyrig_ffd" in tree]
 
 
-def test_redo_with_other_divisions_equals_a_fresh_run(keyrig, scene, run) -> None:
+def test_redo_with_another_resolution_equals_a_fresh_run(keyrig, scene, run) -> None:
     mesh_object("Blob", cloud())
-    _undoable(run, "ffd_add", divisions=(2, 2, 2))
+    _undoable(run, "ffd_add", resolution=(3, 3, 3))
     # What the redo panel does: undo the last run, execute again with the changed options.
     bpy.ops.ed.undo()
-    assert run("ffd_add", divisions=(3, 1, 2), basis="BSPLINE", target="Blob")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(4, 2, 3), basis="BSPLINE", target="Blob")[0] == {"FINISHED"}
     obj = bpy.data.objects["Blob"]
     assert len(bpy.data.objects) == 2 and len(obj.modifiers) == 1
     assert len(cage_of(keyrig, obj).data.vertices) == 4 * 2 * 3
@@ -287,7 +287,7 @@ def test_redo_with_other_divisions_equals_a_fresh_run(keyrig, scene, run) -> Non
 @pytest.mark.parametrize("operator", ["ffd_apply", "ffd_remove", "ffd_set_resolution", "ffd_reset"])
 def test_undo_restores_the_rig(keyrig, scene, run, operator) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=1)
     before = evaluated(obj), original(obj)
     _undoable(run, operator, target="Blob")
@@ -302,7 +302,7 @@ def test_editing_the_cage_in_edit_mode_deforms_live(keyrig, scene, run) -> None:
     import bmesh
 
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     assert bpy.context.view_layer.objects.active == cage  # ready to Tab into
     bpy.ops.object.mode_set(mode="EDIT")
@@ -321,7 +321,7 @@ def test_editing_the_cage_in_edit_mode_deforms_live(keyrig, scene, run) -> None:
 
 def test_cage_shape_keys_deform_live(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(1, 1, 1))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     cage.shape_key_add(name="Basis")
     key = cage.shape_key_add(name="Lean")
@@ -340,7 +340,7 @@ def test_strength_and_vertex_group_scale_the_displacement(keyrig, scene, run) ->
     weights = np.linspace(0, 1, len(points))
     for index, weight in enumerate(weights):
         group.add([index], float(weight), "REPLACE")
-    assert run("ffd_add", divisions=(2, 2, 2), strength=0.5, vertex_group="Front")[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3), strength=0.5, vertex_group="Front")[0] == {"FINISHED"}
     moved = move_cage(cage_of(keyrig, obj), seed=4)
     full = reference(keyrig, obj, (2, 2, 2), "BERNSTEIN", moved)
     expected = points + 0.5 * weights[:, None] * (full - points)
@@ -349,7 +349,7 @@ def test_strength_and_vertex_group_scale_the_displacement(keyrig, scene, run) ->
 
 def test_apply_bakes_the_deformation_and_removes_the_rig(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(3, 3, 3))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(4, 4, 4))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=6)
     shown = evaluated(obj)
     groups = len(bpy.data.node_groups)
@@ -362,7 +362,7 @@ def test_apply_bakes_the_deformation_and_removes_the_rig(keyrig, scene, run) -> 
 def test_bake_to_shape_key_reproduces_the_deformation(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
     rest = original(obj)
-    assert run("ffd_add", divisions=(2, 3, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 4, 3))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=7)
     shown = evaluated(obj)
     assert run("ffd_bake_shape_key", target="Blob")[0] == {"FINISHED"}
@@ -376,7 +376,7 @@ def test_bake_to_shape_key_reproduces_the_deformation(keyrig, scene, run) -> Non
 
 def test_baking_with_other_modifiers_bakes_the_ffd_alone(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=8)
     alone = evaluated(obj)
     displace = obj.modifiers.new("Lift", "DISPLACE")
@@ -390,7 +390,7 @@ def test_baking_with_other_modifiers_bakes_the_ffd_alone(keyrig, scene, run) -> 
 def test_remove_leaves_the_mesh_and_no_orphans(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
     rest = original(obj)
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     assert run("ffd_remove", target="Blob")[0] == {"FINISHED"}
     assert not obj.modifiers and list(bpy.data.objects) == [obj]
     assert not [tree for tree in bpy.data.node_groups if "keyrig_ffd" in tree]
@@ -399,7 +399,7 @@ def test_remove_leaves_the_mesh_and_no_orphans(keyrig, scene, run) -> None:
 
 def test_a_selected_cage_stands_for_its_object(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     move_cage(cage_of(keyrig, obj), seed=9)
     assert bpy.context.active_object == cage_of(keyrig, obj)
     assert run("ffd_reset")[0] == {"FINISHED"}
@@ -408,7 +408,7 @@ def test_a_selected_cage_stands_for_its_object(keyrig, scene, run) -> None:
 
 def test_a_hooked_cage_deforms_live(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(1, 1, 1))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
     cage = cage_of(keyrig, obj)
     handle = bpy.data.objects.new("Handle", None)
     scene.collection.objects.link(handle)

@@ -8,7 +8,7 @@ import bpy
 import pytest
 
 from recording_layout import RecordingLayout, menu_entry
-from test_ffd_modifier import cloud, mesh_object
+from test_ffd_modifier import cage_of, cloud, mesh_object
 
 
 def draw_panel(keyrig) -> RecordingLayout:
@@ -23,19 +23,104 @@ def _operator_properties(idname: str):
 
 
 def test_the_panel_offers_a_new_ffd_with_the_scene_settings(keyrig, scene) -> None:
-    scene.keyrig_ffd.divisions = (1, 2, 3)
+    scene.keyrig_ffd.resolution = (2, 3, 4)
     scene.keyrig_ffd.basis = "BSPLINE"
     layout = draw_panel(keyrig)
     ((idname, _, _, button),) = layout.calls["operator"]
-    assert idname == "keyrig.ffd_add" and tuple(button.divisions) == (1, 2, 3) and button.basis == "BSPLINE"
+    assert idname == "keyrig.ffd_add" and tuple(button.resolution) == (2, 3, 4) and button.basis == "BSPLINE"
     assert set(vars(button)) <= set(_operator_properties(idname).keys())
     for data, name in layout.calls["prop"]:
         assert name in data.bl_rna.properties, name
 
 
+def test_the_panels_new_ffd_default_makes_the_3x3x3_cage_it_is_labelled(keyrig, scene, run) -> None:
+    obj = mesh_object("Blob", cloud())
+    ((idname, _, _, button),) = draw_panel(keyrig).calls["operator"]
+    assert idname == "keyrig.ffd_add" and tuple(button.resolution) == (3, 3, 3)
+    assert run("ffd_add", **vars(button))[0] == {"FINISHED"}
+    bpy.context.view_layer.objects.active = obj
+    assert "Blob: 3×3×3 Bernstein" in draw_panel(keyrig).calls["label"]
+    assert len(cage_of(keyrig, obj).data.vertices) == 3 * 3 * 3
+
+
+def test_every_size_a_user_sees_is_a_resolution_in_control_points(keyrig, scene) -> None:
+    for idname in ("keyrig.ffd_add", "keyrig.ffd_set_resolution"):
+        properties = _operator_properties(idname)
+        shown = [prop for prop in properties if not prop.is_hidden and prop.type == "INT" and prop.is_array]
+        assert [(prop.identifier, prop.name) for prop in shown] == [("resolution", "Resolution")], idname
+        assert shown[0].description.startswith("Control points per axis (u, v, w), as Blender's Lattice counts them: "
+                                                "2 is trilinear"), idname
+        assert (shown[0].hard_min, shown[0].soft_max) == (1, 13) and tuple(shown[0].default_array) == (3, 3, 3)
+    settings = scene.keyrig_ffd.bl_rna.properties
+    assert "divisions" not in settings and settings["resolution"].name == "Resolution"
+    assert keyrig.ffd_operators.PRESETS.keys[0] == "resolution"
+
+
+def test_the_trilinear_preset_gives_a_2x2x2_cage(keyrig, scene, run) -> None:
+    obj = mesh_object("Blob", cloud())
+    result, message = run("ffd_add", preset="Trilinear 2x2x2")
+    assert result == {"FINISHED"} and "Added a 2×2×2 Linear FFD to 'Blob'" in message
+    assert len(cage_of(keyrig, obj).data.vertices) == 2 * 2 * 2
+
+
+class _DialogRecorder:
+    """A window manager that records the props dialog an operator asks for."""
+
+    def __init__(self) -> None:
+        self.dialogs: list[dict] = []
+
+    def invoke_props_dialog(self, operator, **options) -> set[str]:
+        self.dialogs.append(options)
+        return {"RUNNING_MODAL"}
+
+
+def _set_resolution_call(given: dict, ghosts: dict | None = None) -> SimpleNamespace:
+    """A stand-in for a keyrig.ffd_set_resolution call (background Blender never calls invoke):
+    ``given`` are the caller's values, ``ghosts`` values Blender brings back from the last run."""
+    ghosts = ghosts or {}
+    values = {"target": "Blob", "resolution": (3, 3, 3), **ghosts, **given}
+    call = SimpleNamespace(**values)
+    call.properties = SimpleNamespace(
+        is_property_set=lambda name, ghost=True: name in given or (not ghost and name in ghosts))
+    call.execute = lambda context: {"FINISHED"}
+    return call
+
+
+def test_set_resolution_opens_a_dialog_at_the_rigs_current_size(keyrig, scene, run) -> None:
+    mesh_object("Blob", cloud())
+    assert run("ffd_add", resolution=(2, 3, 4))[0] == {"FINISHED"}
+    bpy.context.view_layer.objects.active = bpy.data.objects["Blob"]
+    # The panel's button gives only the object: the size is the dialog's to ask.
+    (button,) = [button for idname, text, _, button in draw_panel(keyrig).calls["operator"]
+                 if idname == "keyrig.ffd_set_resolution" and text == "Set Resolution…"]
+    assert vars(button) == {"target": "Blob"}
+    operator_type = keyrig.ffd_operators.KEYRIG_OT_ffd_set_resolution
+    manager = _DialogRecorder()
+    for ghosts in ({}, {"resolution": (6, 6, 6)}):  # what the last run was given does not count
+        call = _set_resolution_call({}, ghosts)
+        assert operator_type.invoke(call, SimpleNamespace(window_manager=manager), None) == {"RUNNING_MODAL"}
+        assert tuple(call.resolution) == (2, 3, 4)
+    assert manager.dialogs[-1] == {"title": "Set the FFD Resolution of 'Blob'", "confirm_text": "Set Resolution"}
+    # A caller's resolution is theirs: the dialog starts there.
+    call = _set_resolution_call({"resolution": (5, 5, 5)})
+    assert [rig.obj.name for rig in keyrig.ffd_operators.start_at_current_size(call, bpy.context)] == ["Blob"]
+    assert tuple(call.resolution) == (5, 5, 5)
+    # Nothing to resize: execute says why instead of an empty dialog.
+    call = _set_resolution_call({"target": "Nobody"})
+    assert operator_type.invoke(call, SimpleNamespace(window_manager=manager), None) == {"FINISHED"}
+    assert len(manager.dialogs) == 2
+    # The dialog and the redo panel show the resolution alone.
+    layout = RecordingLayout()
+    operator_type.draw(SimpleNamespace(layout=layout, resolution=(2, 3, 4)), bpy.context)
+    assert [name for _, name in layout.calls["prop"]] == ["resolution"]
+    # A script that gives the size runs directly.
+    result, message = run("ffd_set_resolution", resolution=(3, 4, 5), target="Blob")
+    assert result == {"FINISHED"} and message == "Set the FFD of 'Blob' to 3×4×5 Bernstein by exact degree elevation"
+
+
 def test_the_panel_shows_the_active_rig_and_its_buttons(keyrig, scene, run) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(2, 2, 2))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
     bpy.context.view_layer.objects.active = obj
     layout = draw_panel(keyrig)
     assert "Blob: 3×3×3 Bernstein" in layout.calls["label"]
@@ -53,7 +138,7 @@ def test_the_panel_shows_the_active_rig_and_its_buttons(keyrig, scene, run) -> N
 
 def test_a_selected_cage_shows_the_rig_it_drives(keyrig, scene, run) -> None:
     mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(1, 2, 3))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(2, 3, 4))[0] == {"FINISHED"}
     assert bpy.context.active_object.name == "Blob FFD Cage"
     assert "Blob: 2×3×4 Bernstein" in draw_panel(keyrig).calls["label"]
 
@@ -62,7 +147,7 @@ def test_a_selected_cage_shows_the_rig_it_drives(keyrig, scene, run) -> None:
     ("ffd_apply", {}), ("ffd_bake_shape_key", {}), ("ffd_remove", {}), ("ffd_remove", {"keep_cage": True})])
 def test_the_target_stays_active_and_selected_once_its_cage_is_gone(keyrig, scene, run, operator, options) -> None:
     obj = mesh_object("Blob", cloud())
-    assert run("ffd_add", divisions=(1, 1, 1))[0] == {"FINISHED"}
+    assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
     # As after adding: the cage is active and the only selection; the buttons act through it.
     assert bpy.context.view_layer.objects.active.name == "Blob FFD Cage" and not obj.select_get()
     assert run(operator, **options)[0] == {"FINISHED"}
@@ -73,7 +158,7 @@ def test_a_new_ffd_goes_before_the_first_modifier_that_generates_geometry(keyrig
     obj = mesh_object("Blob", cloud())
     for name, kind in (("Bend", "SIMPLE_DEFORM"), ("Subdivision", "SUBSURF"), ("Weld", "WELD")):
         obj.modifiers.new(name, kind)
-    result, message = run("ffd_add", divisions=(1, 1, 1))
+    result, message = run("ffd_add", resolution=(2, 2, 2))
     assert result == {"FINISHED"}
     assert [modifier.name for modifier in obj.modifiers] == ["Bend", "KeyRig FFD", "Subdivision", "Weld"]
     assert "on 'Blob' it goes before 'Subdivision', so it deforms the mesh itself" in message
@@ -83,7 +168,7 @@ def test_a_new_ffd_goes_before_the_first_modifier_that_generates_geometry(keyrig
     for each in bpy.context.view_layer.objects:
         each.select_set(each == other)
     bpy.context.view_layer.objects.active = other
-    result, message = run("ffd_add", divisions=(1, 1, 1))
+    result, message = run("ffd_add", resolution=(2, 2, 2))
     assert [modifier.name for modifier in other.modifiers] == ["Bend", "KeyRig FFD"] and "goes before" not in message
 
 

@@ -76,7 +76,7 @@ def test_a_broken_preset_is_refused_by_name_and_changes_nothing(keyrig, scene, u
 DEEP = {
     "interpolation": ("mode = " + "[" * 1000 + "]" * 1000, ("interpolate",)),
     "retime": ("fps_from = " + "{a=" * 1000 + "1" + "}" * 1000, ("retime_scale", "retime_fps", "retime_pins")),
-    "ffd": ("divisions = " + "[" * 1000 + "]" * 1000, ("ffd_add",)),
+    "ffd": ("resolution = " + "[" * 1000 + "]" * 1000, ("ffd_add",)),
 }
 
 

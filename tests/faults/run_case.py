@@ -72,8 +72,8 @@ def call(case: Case) -> dict:
     """Run the case's operator: its result set, report lines, and how it ended."""
     options = dict(case.options)
     operator = options.pop("operator") if case.operator == "preset_use" else case.operator
-    if "divisions" in options:
-        options["divisions"] = tuple(options["divisions"])
+    if "resolution" in options:
+        options["resolution"] = tuple(options["resolution"])
     outcome = {"result": None, "raised": None, "kind": "returned"}
     with captured_output() as output:
         try:

@@ -109,10 +109,10 @@ def base_mesh(work: Path) -> None:
 
 
 def base_rigged(work: Path) -> None:
-    """"Blob" with a KeyRig FFD (2, 2, 2) whose cage is moved, the Blob selected and active."""
+    """"Blob" with a KeyRig FFD of 3×3×3 control points whose cage is moved, the Blob selected and active."""
     blob = mesh_object(MESH_NAME, cloud())
     _select_only(blob)
-    if bpy.ops.keyrig.ffd_add(divisions=(2, 2, 2)) != {"FINISHED"}:
+    if bpy.ops.keyrig.ffd_add(resolution=(3, 3, 3)) != {"FINISHED"}:
         raise RuntimeError("the rigged base scene could not add its FFD")
     cage = _cage()
     points = np.empty(3 * len(cage.data.vertices), dtype=np.float32)
@@ -601,7 +601,7 @@ def modifier_renamed(work: Path) -> None:
 
 
 def second_ffd(work: Path) -> None:
-    if bpy.ops.keyrig.ffd_add(divisions=(1, 2, 3), basis="BSPLINE", target=MESH_NAME) != {"FINISHED"}:
+    if bpy.ops.keyrig.ffd_add(resolution=(2, 3, 4), basis="BSPLINE", target=MESH_NAME) != {"FINISHED"}:
         raise RuntimeError("the second FFD could not be added")
     _select_only(bpy.data.objects[MESH_NAME])
 
@@ -688,7 +688,7 @@ def preset_nan(work: Path) -> None:
 def preset_huge(work: Path) -> None:
     _preset("interpolation", "Hostile", (_HEADER + 'mode = "STEPPED"\nstep_every = 99999999999999999999999\n').encode())
     _preset("retime", "Hostile", (_HEADER + "factor = 1e308\npivot = -1e308\n").encode())
-    _preset("ffd", "Hostile", (_HEADER + "divisions = [64, 64, 64]\npadding = 1e300\n").encode())
+    _preset("ffd", "Hostile", (_HEADER + "resolution = [65, 65, 65]\npadding = 1e300\n").encode())
 
 
 def preset_odd_files(work: Path) -> None:

@@ -84,5 +84,5 @@ SHOTS = [
          "keyrig.retime_scale", dict(factor=1.25)),
     Shot("dope-sheet-retime-fps", "DOPESHEET_EDITOR", bouncing_ball,
          "keyrig.retime_fps", dict(fps_to=30.0)),
-    Shot("view-3d-ffd", "VIEW_3D", suzanne, "keyrig.ffd_add", dict(divisions=(2, 3, 4), basis="BERNSTEIN")),
+    Shot("view-3d-ffd", "VIEW_3D", suzanne, "keyrig.ffd_add", dict(resolution=(3, 4, 5), basis="BERNSTEIN")),
 ]
