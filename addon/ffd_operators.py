@@ -2,7 +2,8 @@
 and remove it.
 
 A lattice's size is its *resolution*, control points per axis, as Blender's own Lattice counts
-them; the core counts degrees, one less.
+them; the core counts degrees, one less.  ``divisions``, the degrees scripts once passed, is still
+taken (and said to be deprecated) until scripts have moved on.
 
 Every operator finds its work first and checks all of it (the objects, their modes, libraries,
 cages and meshes) before it changes anything, so a refusal leaves the file as it was. They act on
@@ -46,6 +47,8 @@ MAX_RESOLUTION = ffd.MAX_DEGREE + 1
 #: The most a script may ask for, the old Divisions' 64 in points: a larger resolution is refused
 #: with a reason, where a property's hard maximum at MAX_RESOLUTION would clamp it without a word.
 _MAX_ASKED = 65
+#: What an operator called with the deprecated ``divisions`` adds to its report.
+DIVISIONS_DEPRECATED = "divisions is deprecated: pass resolution, control points per axis"
 #: Above this many control points the modifier costs more than Blender's own Lattice (measured:
 #: benchmarks/bench_ffd.py); the operator says so.
 COSTLY_POINTS = 6**3
@@ -233,23 +236,58 @@ class _FFDOperator(_TargetProperties):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context: bpy.types.Context) -> set[str]:
+        return self.run_and_report(context)
+
+    def run_and_report(self, context: bpy.types.Context, notes: Iterable[str] = ()) -> set[str]:
+        """``run``, reporting its message (and ``notes``) or its refusal."""
         try:
             message = self.run(context)
         except Refusal as refusal:
             self.report({"ERROR"}, f"{refusal}; nothing was changed")
             return {"CANCELLED"}
-        self.report({"INFO"}, message)
+        self.report({"INFO"}, message + "".join(f"; {note}" for note in notes))
         return {"FINISHED"}
 
     def run(self, context: bpy.types.Context) -> str:
         raise NotImplementedError
 
 
+class _ResolutionOperator(_FFDOperator):
+    """An FFD operator sized by ``resolution``, which also takes ``divisions``, its deprecated name
+    in degrees, from scripts written before it."""
+
+    divisions: IntVectorProperty(
+        name="Divisions (Deprecated)", size=3, default=(2, 2, 2), min=0, max=_MAX_ASKED - 1,
+        options={"HIDDEN", "SKIP_SAVE"},
+        description="Deprecated: degrees per axis, each the resolution less 1. Pass resolution, "
+        "control points per axis, instead",
+    )
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        notes = self.take_divisions()
+        return {"CANCELLED"} if notes is None else self.run_and_report(context, notes)
+
+    def take_divisions(self) -> list[str] | None:
+        """Move a script's ``divisions`` into ``resolution`` (one more point per axis than each
+        degree) and unset it, so the redo panel shows and re-runs the resolution.  Returns the
+        report's notes, or None (having reported why) when both were given."""
+        properties = self.properties
+        if not properties.is_property_set("divisions"):
+            return []
+        if properties.is_property_set("resolution"):
+            self.report({"ERROR"}, "Pass resolution (control points per axis) or the deprecated divisions "
+                        "(degrees), not both; nothing was changed")
+            return None
+        self.resolution = [degree + 1 for degree in self.divisions]
+        properties.property_unset("divisions")
+        return [DIVISIONS_DEPRECATED]
+
+
 def _plural(count: int, word: str) -> str:
     return f"{count} {word}{'' if count == 1 else 's'}"
 
 
-class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _ResolutionOperator, bpy.types.Operator):
     """Add a live Bernstein lattice (free-form deformation) to the selected meshes: a cage of
     control points and a Geometry Nodes modifier that works without KeyRig"""
 
@@ -277,9 +315,11 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _FFDOp
             layout.prop(self, "vertex_group")
 
     def execute(self, context: bpy.types.Context) -> set[str]:
-        if not self.apply_preset():
+        # A script's divisions are its explicit resolution, which the preset must not replace.
+        notes = self.take_divisions()
+        if notes is None or not self.apply_preset():
             return {"CANCELLED"}
-        return super().execute(context)
+        return self.run_and_report(context, notes)
 
     def run(self, context: bpy.types.Context) -> str:
         degrees = _degrees(self.resolution)
@@ -367,8 +407,8 @@ def _reset_edit_mesh(cage: bpy.types.Object) -> None:
 
 def start_at_current_size(operator: bpy.types.Operator, context: bpy.types.Context) -> list[ffd_rig.Rig]:
     """The rigs ``keyrig.ffd_set_resolution`` will change, its ``resolution`` set to the first
-    one's current control points unless the caller gave one; empty if there is none (execute
-    then says why)."""
+    one's current control points unless the caller gave a resolution (or the deprecated
+    divisions); empty if there is none (execute then says why)."""
     try:
         work = rigs(context, operator.target)
     except Refusal:
@@ -376,12 +416,12 @@ def start_at_current_size(operator: bpy.types.Operator, context: bpy.types.Conte
     properties = operator.properties
     # A value Blender brings back from the last run is a ghost, not set (is_property_set's
     # default): the dialog starts at this rig's size, not at the size the last one was given.
-    if not properties.is_property_set("resolution"):
+    if not (properties.is_property_set("resolution") or properties.is_property_set("divisions")):
         operator.resolution = [degree + 1 for degree in work[0].lattice.degrees]
     return work
 
 
-class KEYRIG_OT_ffd_set_resolution(_FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
     """Change the cage's number of control points, keeping the deformation: exactly, by Bernstein
     degree elevation, when no axis gets fewer points; otherwise by a least-squares refit"""
 

@@ -74,6 +74,48 @@ def test_more_than_13_points_per_axis_are_refused(keyrig, scene, run, resolution
     _unchanged({"Blob"})
 
 
+@pytest.mark.parametrize("operator", ["ffd_add", "ffd_set_resolution"])
+def test_the_deprecated_divisions_are_degrees_and_say_so(keyrig, scene, run, monkeypatch, operator) -> None:
+    obj = mesh_object("Blob", cloud())
+    if operator == "ffd_set_resolution":
+        assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
+    # What the redo panel re-runs with: the properties as execute() leaves them.
+    operator_type = getattr(keyrig.ffd_operators, f"KEYRIG_OT_{operator}")
+    execute, left = operator_type.execute, {}
+
+    def recording(self, context: bpy.types.Context) -> set[str]:
+        result = execute(self, context)
+        left.update(resolution=tuple(self.resolution), divisions=self.properties.is_property_set("divisions"))
+        return result
+
+    monkeypatch.setattr(operator_type, "execute", recording)
+    result, message = run(operator, divisions=(1, 2, 3), target="Blob")
+    monkeypatch.undo()
+    assert left == {"resolution": (2, 3, 4), "divisions": False}
+    # Degrees (1, 2, 3) are 2×3×4 control points, as if resolution=(2, 3, 4) were passed.
+    assert result == {"FINISHED"} and "2×3×4" in message
+    assert message.endswith("; divisions is deprecated: pass resolution, control points per axis")
+    assert len(cage_of(keyrig, obj).data.vertices) == 2 * 3 * 4
+    divisions = getattr(bpy.ops.keyrig, operator).get_rna_type().properties["divisions"]
+    assert divisions.is_hidden and divisions.is_skip_save
+    # Refusals speak points whatever the script passed.
+    result, message = run(operator, divisions=(13, 1, 1), target="Blob")
+    assert result == {"CANCELLED"} and message.startswith("Resolution (14, 2, 2) is refused: at most 13 control points")
+
+
+@pytest.mark.parametrize("operator", ["ffd_add", "ffd_set_resolution"])
+def test_divisions_and_resolution_together_are_refused(keyrig, scene, run, operator) -> None:
+    obj = mesh_object("Blob", cloud())
+    if operator == "ffd_set_resolution":
+        assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
+    before = [(each.name, len(each.modifiers), len(each.data.vertices)) for each in bpy.data.objects]
+    result, message = run(operator, divisions=(2, 2, 2), resolution=(2, 2, 2), target=obj.name)
+    assert result == {"CANCELLED"} and message == (
+        "Pass resolution (control points per axis) or the deprecated divisions (degrees), not both; "
+        "nothing was changed")
+    assert [(each.name, len(each.modifiers), len(each.data.vertices)) for each in bpy.data.objects] == before
+
+
 def test_large_cages_are_allowed_with_a_note_on_cost(keyrig, scene, run) -> None:
     mesh_object("Blob", cloud())
     result, message = run("ffd_add", resolution=(8, 8, 8))

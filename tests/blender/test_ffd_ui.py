@@ -51,6 +51,7 @@ def test_every_size_a_user_sees_is_a_resolution_in_control_points(keyrig, scene)
         assert shown[0].description.startswith("Control points per axis (u, v, w), as Blender's Lattice counts them: "
                                                 "2 is trilinear"), idname
         assert (shown[0].hard_min, shown[0].soft_max) == (1, 13) and tuple(shown[0].default_array) == (3, 3, 3)
+        assert properties["divisions"].is_hidden, idname
     settings = scene.keyrig_ffd.bl_rna.properties
     assert "divisions" not in settings and settings["resolution"].name == "Resolution"
     assert keyrig.ffd_operators.PRESETS.keys[0] == "resolution"
@@ -101,10 +102,11 @@ def test_set_resolution_opens_a_dialog_at_the_rigs_current_size(keyrig, scene, r
         assert operator_type.invoke(call, SimpleNamespace(window_manager=manager), None) == {"RUNNING_MODAL"}
         assert tuple(call.resolution) == (2, 3, 4)
     assert manager.dialogs[-1] == {"title": "Set the FFD Resolution of 'Blob'", "confirm_text": "Set Resolution"}
-    # A caller's resolution is theirs: the dialog starts there.
-    call = _set_resolution_call({"resolution": (5, 5, 5)})
-    assert [rig.obj.name for rig in keyrig.ffd_operators.start_at_current_size(call, bpy.context)] == ["Blob"]
-    assert tuple(call.resolution) == (5, 5, 5)
+    # A caller's resolution, or deprecated divisions, is theirs: the dialog starts there.
+    for given in ({"resolution": (5, 5, 5)}, {"divisions": (1, 1, 1)}):
+        call = _set_resolution_call(given)
+        assert [rig.obj.name for rig in keyrig.ffd_operators.start_at_current_size(call, bpy.context)] == ["Blob"]
+        assert tuple(call.resolution) == given.get("resolution", (3, 3, 3))
     # Nothing to resize: execute says why instead of an empty dialog.
     call = _set_resolution_call({"target": "Nobody"})
     assert operator_type.invoke(call, SimpleNamespace(window_manager=manager), None) == {"FINISHED"}
