@@ -21,7 +21,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntVectorProperty, StringProperty
 
 from . import ffd_nodes, ffd_rig, preset_library
-from .core import ffd
+from .core import ffd, presets
 
 BASES = (
     ("BERNSTEIN", "Bernstein", "Sederberg–Parry: one Bernstein polynomial per axis, of the axis' "
@@ -103,7 +103,10 @@ class LatticeProperties:
 
 
 PRESETS = preset_library.Family(
-    "ffd", "FFD", settings="keyrig_ffd", keys=("resolution", "basis", "orientation", "padding", "outside"))
+    "ffd", "FFD", settings="keyrig_ffd", keys=("resolution", "basis", "orientation", "padding", "outside"),
+    # Presets saved before FFD sizes were control points hold divisions, degrees per axis.
+    renamed=(presets.Renamed("divisions", "resolution", offset=1),),
+)
 
 
 def _object(name: str) -> bpy.types.Object:

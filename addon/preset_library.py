@@ -50,6 +50,9 @@ class Family:
     settings: str
     #: The settings' properties a preset may set (saved presets hold all of them).
     keys: tuple[str, ...]
+    #: Keys that presets saved by an earlier KeyRig hold instead, read as today's (see
+    #: ``core.presets.Renamed``); saving such a preset again writes today's keys.
+    renamed: tuple[presets.Renamed, ...] = ()
 
     @property
     def menu_idname(self) -> str:
@@ -90,9 +93,9 @@ def names(family_id: str | Family) -> list[str]:
     return [entry.name for entry in library(family_id).entries()]
 
 
-def schema(properties, keys) -> presets.Schema:
+def schema(properties, keys, renamed: tuple[presets.Renamed, ...] = ()) -> presets.Schema:
     """The core's schema for ``keys`` of an RNA struct's ``bl_rna.properties``."""
-    return presets.Schema(tuple(_field(properties[key]) for key in keys))
+    return presets.Schema(tuple(_field(properties[key]) for key in keys), renamed)
 
 
 def _field(prop) -> presets.Field:
@@ -115,10 +118,11 @@ def _field(prop) -> presets.Field:
 
 
 def settings_schema(family_id: str | Family) -> presets.Schema:
-    """What a preset of the family may set: its keys, as the scene settings' RNA declares them."""
+    """What a preset of the family may set: its keys, as the scene settings' RNA declares them,
+    and the keys earlier presets held in their place."""
     chosen = family(family_id)
     settings_type = bpy.types.Scene.bl_rna.properties[chosen.settings].fixed_type
-    return schema(settings_type.properties, chosen.keys)
+    return schema(settings_type.properties, chosen.keys, chosen.renamed)
 
 
 def load(family_id: str | Family, name: str) -> presets.Preset:

@@ -14,6 +14,7 @@ import pytest
 from core import presets
 from preset_helpers import FAMILIES, HeaderLayout, as_stored, shipped_names, user_presets, values_of  # noqa: F401
 from recording_layout import RecordingLayout
+from test_ffd_modifier import cloud, mesh_object
 from test_interpolate import key_ball, snapshot
 
 # What issue #6 asks each shipped preset to be (the values that make it that, not all it sets).
@@ -309,6 +310,28 @@ def test_a_user_preset_can_be_saved_again_and_removed(keyrig, scene, user_preset
     assert bpy.ops.keyrig.preset_remove(family="interpolation", name="MINE") == {"FINISHED"}
     assert "mine" not in keyrig.preset_library.names("interpolation")
     assert not any((user_presets / "interpolation").iterdir())
+
+
+def test_a_user_ffd_preset_saved_in_divisions_applies_as_resolution_and_saves_as_it(keyrig, scene, user_presets, run) -> None:
+    # What the version before control points wrote: divisions, degrees per axis (resolution - 1).
+    folder = user_presets / "ffd"
+    folder.mkdir(parents=True)
+    path = folder / "Old_Bend.toml"
+    path.write_text('# KeyRig preset: plain data, read as TOML and never run.\nkeyrig_preset = 1\n'
+                    'description = "Mine, from before"\n\n[values]\ndivisions = [1, 2, 3]\nbasis = "BSPLINE"\n')
+    settings = scene.keyrig_ffd
+    assert bpy.ops.keyrig.preset_apply(family="ffd", name="Old Bend") == {"FINISHED"}
+    assert (tuple(settings.resolution), settings.basis) == ((2, 3, 4), "BSPLINE")
+    assert keyrig.preset_library.describe("ffd", "Old Bend") == "Mine, from before"
+    # The tool takes it too: 2×3×4 control points.
+    mesh_object("Blob", cloud())
+    result, message = run("ffd_add", preset="Old Bend")
+    assert result == {"FINISHED"} and "Added a 2×3×4 B-spline FFD to 'Blob'" in message
+    # Saved again, it holds today's key.
+    assert bpy.ops.keyrig.preset_add(family="ffd", name="Old Bend", tooltip="Mine, from before") == {"FINISHED"}
+    text = path.read_text()
+    assert "resolution = [2, 3, 4]" in text and "divisions" not in text
+    assert keyrig.preset_library.load("ffd", "Old Bend").values["resolution"] == (2, 3, 4)
 
 
 def test_scripts_use_presets_through_the_documented_api(keyrig, scene, user_presets) -> None:
