@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The two parts of `make test-blender`, run inside the Debian 13 root (root.sh run ...):
+# The two parts of `make test-blender`, run inside a Debian root (root.sh run SUITE ...):
 #
 #   in_root.sh pytest [PYTEST_ARGS...]   the test suite inside Blender, in the background
 #   in_root.sh gui ZIP OUT               ZIP installed as a user installs it, then the GUI session's
 #                                        screenshots in OUT (and its log, OUT/blender.log)
 #
-# Each prints one line with its result and time; the exit code is non-zero when it failed.
+# Each prints one line with its result, the Blender version and the time; the exit code is non-zero
+# when it failed.
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -13,6 +14,14 @@ CHECKOUT=$(cd "$HERE/../.." && pwd)
 # The X screen, and Blender's window filling it: tall enough for the Graph Editor's whole KeyRig tab.
 WIDTH=1040
 HEIGHT=1100
+
+# "Blender 5.2.2 LTS", the first line of `blender --version`.
+blender_version() {
+  local lines
+  lines=$(blender --version 2>/dev/null) || true
+  lines=${lines%%$'\n'*}
+  echo "${lines:-Blender (its --version printed nothing)}"
+}
 
 finish() {
   local part=$1 status=$2 start=$3
@@ -28,7 +37,7 @@ run_pytest() {
   # Blender reads its user folder once, at start; the suite installs KeyRig there.
   BLENDER_USER_RESOURCES=$(mktemp -d) timeout 1800 \
     blender -b --factory-startup --python-exit-code 1 --python "$HERE/run_pytest.py" -- "$@" || status=$?
-  finish "pytest inside Blender" "$status" "$start"
+  finish "pytest inside $BLENDER" "$status" "$start"
 }
 
 run_gui() {
@@ -43,7 +52,7 @@ run_gui() {
   if [ "$status" != 0 ] || ! grep -q 'STATUS Installed "keyrig"' "$log"; then
     cat "$log"
     echo "real-blender: installing $zip failed"
-    finish "GUI session" 1 "$start"
+    finish "GUI session in $BLENDER" 1 "$start"
   fi
   timeout 600 xvfb-run --auto-servernum --server-args="-screen 0 ${WIDTH}x${HEIGHT}x24" \
     blender --window-geometry 0 0 "$WIDTH" "$HEIGHT" --python "$HERE/gui_session.py" -- "$out" \
@@ -63,9 +72,10 @@ run_gui() {
     echo "real-blender: the GUI session did not finish (exit code $status), see $log"
     status=1
   fi
-  finish "GUI session" "$status" "$start"
+  finish "GUI session in $BLENDER" "$status" "$start"
 }
 
+BLENDER=$(blender_version)
 case "${1:-}" in
   pytest) shift; run_pytest "$@" ;;
   gui) shift; run_gui "$@" ;;
