@@ -6,10 +6,12 @@
 #                   the full fault-injection set (tests/faults/) instead of its bounded one
 #   make build      dist/keyrig-<version>.zip, built and validated by Blender's own tool
 #   make bench      the benchmarks, printing ratios measured in one process
-#   make test-blender  the suite inside a real Blender binary (Debian 13's 4.3.2), then its GUI's
-#                   screenshots in out/blender/ (needs root: builds and caches a Debian root)
+#   make test-blender  the suite inside real Blender binaries (Debian 13's 4.3.2, then Debian
+#                   unstable's 5.2), each followed by its GUI's screenshots in out/blender/<suite>/
+#                   (needs root: builds and caches a Debian root per Blender)
 #   make pictures   the README's plots (the demo's), shrunk into docs/images/
-#   make screenshots   the README's screenshots of the real UI, shrunk into docs/images/
+#   make screenshots   the README's screenshots of the real UI (the newest Blender, unstable's),
+#                   shrunk into docs/images/
 
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -79,27 +81,37 @@ test-all: $(foreach blender,$(BLENDERS),$(VENV_ROOT)/bpy-$(blender)/.installed)
 	if [ -n "$$failed" ]; then echo "test-all: failed on:$$failed"; exit 1; fi; \
 	echo "test-all: passed on $(BLENDERS)"
 
-# The real-Blender tier (tools/real_blender/): Debian 13's Blender in a debootstrapped root, cached
-# in REAL_BLENDER_CACHE and rebuilt when its package list changes.
+# The real-Blender tier (tools/real_blender/): Debian's Blender in debootstrapped roots, one per
+# suite (trixie: Blender 4.3.2, sid: 5.2), each cached in REAL_BLENDER_CACHE and rebuilt when what
+# goes into it changes.
 REAL_BLENDER_CACHE ?= /var/cache/keyrig/real-blender
 DEBIAN_MIRROR ?= http://deb.debian.org/debian
 REAL_BLENDER := REAL_BLENDER_CACHE=$(REAL_BLENDER_CACHE) DEBIAN_MIRROR=$(DEBIAN_MIRROR) PYTHON=$(PY) \
 	tools/real_blender/root.sh
 IN_ROOT := $(CURDIR)/tools/real_blender/in_root.sh
+REAL_BLENDER_SUITES := trixie sid
 SCREENSHOTS := out/blender
+# The README's screenshots come from the newest Blender.
+SCREENSHOT_SUITE := sid
 
-# Both parts run even when the first fails; the exit code is non-zero if either failed.
+# Every part of every root runs even when an earlier one fails (a root that cannot be built skips
+# its own two), so the log shows both Blenders; the exit code is non-zero if any part failed.
 test-blender: $(ZIP)
-	$(REAL_BLENDER) ensure
-	@status=0; \
-	$(REAL_BLENDER) run $(IN_ROOT) pytest $(PYTEST_ARGS) || status=1; \
-	$(REAL_BLENDER) run $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS) || status=1; \
-	exit $$status
+	@failed=""; \
+	for suite in $(REAL_BLENDER_SUITES); do \
+	  if $(REAL_BLENDER) ensure $$suite; then \
+	    $(REAL_BLENDER) run $$suite $(IN_ROOT) pytest $(PYTEST_ARGS) || failed="$$failed $$suite:pytest"; \
+	    $(REAL_BLENDER) run $$suite $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS)/$$suite || \
+	      failed="$$failed $$suite:gui"; \
+	  else failed="$$failed $$suite:root"; fi; \
+	done; \
+	if [ -n "$$failed" ]; then echo "test-blender: failed:$$failed"; exit 1; fi; \
+	echo "test-blender: passed in the $(REAL_BLENDER_SUITES) roots"
 
 screenshots: $(ZIP)
-	$(REAL_BLENDER) ensure
-	$(REAL_BLENDER) run $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS)
-	$(PY) tools/small_png.py $(SCREENSHOTS)/*.png docs/images/
+	$(REAL_BLENDER) ensure $(SCREENSHOT_SUITE)
+	$(REAL_BLENDER) run $(SCREENSHOT_SUITE) $(IN_ROOT) gui $(CURDIR)/$(ZIP) $(CURDIR)/$(SCREENSHOTS)/$(SCREENSHOT_SUITE)
+	$(PY) tools/small_png.py $(SCREENSHOTS)/$(SCREENSHOT_SUITE)/*.png docs/images/
 
 bench: venv
 	$(PY) benchmarks/run.py

@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# A Debian 13 ("trixie") root holding Debian's Blender 4.3.2, an X server and the tools of the GUI
-# session, built with debootstrap and cached outside the checkout.  Needs root.
+# A Debian root holding Debian's Blender, an X server and the tools of the GUI session, built with
+# debootstrap and cached outside the checkout.  Needs root.  SUITE is one of
 #
-#   tools/real_blender/root.sh ensure        build the root unless a finished one is cached
-#   tools/real_blender/root.sh run CMD ARG…  run CMD in the root, with the checkout at its own path
+#   trixie   Debian 13, Blender 4.3.2
+#   sid      Debian unstable, Blender 5.2.x (the newest LTS when written; it moves with sid)
+#
+#   tools/real_blender/root.sh ensure SUITE        build SUITE's root unless a finished one is cached
+#   tools/real_blender/root.sh run SUITE CMD ARG…  run CMD in it, with the checkout at its own path
 #
 # REAL_BLENDER_CACHE (default /var/cache/keyrig/real-blender) holds the roots, DEBIAN_MIRROR
 # (default http://deb.debian.org/debian) is where they come from, and PYTHON (default python3)
-# is a Python with pip, which fetches pytest for Blender's Python.  A root's folder is named after
-# a hash of packages.txt, the pytest pin and the build steps below, so changing any of them builds a
-# new root.  It is built under a temporary name, its stamp written last, and renamed once complete.
+# is a Python with pip, which fetches pytest (and pip-SUITE.txt, if there is one) for Blender's
+# Python.  A root's folder is named after its suite and a hash of packages.txt, the pip pins and
+# the build steps below, so changing any of them builds a new root of that suite.  It is built
+# under a temporary name, its stamp written last, and renamed once complete.
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -17,18 +21,47 @@ CHECKOUT=$(cd "$HERE/../.." && pwd)
 CACHE=${REAL_BLENDER_CACHE:-/var/cache/keyrig/real-blender}
 MIRROR=${DEBIAN_MIRROR:-http://deb.debian.org/debian}
 PYTHON=${PYTHON:-python3}
-SUITE=trixie
 STAMP=.keyrig-root-complete
 # The bpy tiers' pytest, so both tiers run the same test runner.
 PYTEST_PIN=$(grep -E '^pytest==' "$CHECKOUT/requirements/dev.txt")
 
+usage() {
+  echo "usage: $0 ensure trixie|sid | run trixie|sid CMD [ARG...]" >&2
+  exit 2
+}
+
+[ "$(id -u)" = 0 ] || { echo "real-blender: $0 needs root (debootstrap, chroot, mounts)" >&2; exit 1; }
+
+COMMAND=${1:-} SUITE=
+[ "$COMMAND" = __inside ] || { SUITE=${2:-}; shift 2 || usage; }
+# APT_CONF goes into the root's apt.conf.d before its first apt-get.
+case "$COMMAND:$SUITE" in
+  __inside:) ;;
+  *:trixie) DEBIAN="Debian 13 (trixie)" APT_CONF= ;;
+  # The mirror's copy of sid's Release is older than its Valid-Until date, which apt refuses
+  # (debootstrap does not check it).
+  *:sid) DEBIAN="Debian unstable (sid)" APT_CONF='Acquire::Check-Valid-Until "false";' ;;
+  *) usage ;;
+esac
+
 setup_failed() {
-  echo "real-blender: FAILED, the Debian 13 root with Blender could not be set up: $*; the tier did not run" >&2
+  echo "real-blender: FAILED, the $DEBIAN root with Blender could not be set up: $*; its tier did not run" >&2
   exit 1
 }
 
 packages() {
   grep -v -e '^#' -e '^$' "$HERE/packages.txt"
+}
+
+# What pip installs for Blender's Python: the bpy tiers' pytest, and the suite's own pins.
+pip_requirements() {
+  echo "$PYTEST_PIN"
+  [ ! -f "$HERE/pip-$SUITE.txt" ] || grep -v -e '^#' -e '^$' "$HERE/pip-$SUITE.txt"
+}
+
+# The version of the root's blender package, from its dpkg database.
+blender_version() {
+  sed -n '/^Package: blender$/,/^$/s/^Version: //p' "$1/var/lib/dpkg/status"
 }
 
 host_tools() {
@@ -45,6 +78,7 @@ build_root() {
   # run must not leave them mounted.
   unshare --mount --propagation private debootstrap --variant=minbase "$SUITE" "$build" "$MIRROR" || status=$?
   [ "$status" = 0 ] || setup_failed "debootstrap $SUITE from $MIRROR exited with $status (see above)"
+  [ -z "$APT_CONF" ] || echo "$APT_CONF" >"$build/etc/apt/apt.conf.d/99keyrig"
   enter "$build" apt-get -q -o Acquire::Retries=3 update &&
     enter "$build" env DEBIAN_FRONTEND=noninteractive \
       apt-get install -y -q -o Acquire::Retries=3 --no-install-recommends $(packages) &&
@@ -57,33 +91,37 @@ build_root() {
   # Where the root's Python finds it, as Blender's Python and every Blender the tests start do.
   "$PYTHON" -m pip install -q --disable-pip-version-check --no-compile \
     --target "$build/usr/local/lib/python$python_version/dist-packages" \
-    --python-version "$python_version" --only-binary=:all: "$PYTEST_PIN" ||
-    setup_failed "pip could not fetch $PYTEST_PIN for Python $python_version (is PyPI reachable?)"
+    --python-version "$python_version" --only-binary=:all: $(pip_requirements) ||
+    setup_failed "pip could not fetch $(pip_requirements | paste -sd ' ') for Python $python_version (is PyPI reachable?)"
   touch "$build/$STAMP"
 }
 
 # The root's name: what goes into it and how it is built.
-KEY=$({ echo "$SUITE"; packages; echo "$PYTEST_PIN"; declare -f build_root; } | sha256sum | cut -c1-16)
-ROOT=$CACHE/$SUITE-$KEY
+if [ "$COMMAND" != __inside ]; then
+  KEY=$({ echo "$SUITE"; echo "$APT_CONF"; packages; pip_requirements; declare -f build_root; } |
+        sha256sum | cut -c1-16)
+  ROOT=$CACHE/$SUITE-$KEY
+fi
 
 ensure() {
-  local start=$SECONDS
   mkdir -p "$CACHE"
   exec 9>"$CACHE/.lock"
   flock 9  # one build at a time; a waiting run finds the root finished
+  local start=$SECONDS
   if [ -f "$ROOT/$STAMP" ]; then
-    echo "real-blender: using the cached root $ROOT"
+    echo "real-blender: using the cached $DEBIAN root $ROOT, Blender $(blender_version "$ROOT")"
     return
   fi
   host_tools
-  echo "real-blender: building $ROOT (debootstrap $SUITE from $MIRROR, then $(packages | wc -l) packages)"
+  echo "real-blender: building the $DEBIAN root $ROOT (debootstrap $SUITE from $MIRROR, then $(packages | wc -l) packages)"
   local build=$ROOT.partial
   rm -rf --one-file-system "$build" "$ROOT"
   build_root "$build"
   mv "$build" "$ROOT"
-  echo "real-blender: built the root in $((SECONDS - start)) s"
-  # Roots of other package lists, and half-built leftovers, are stale now: each is removed unless
-  # a run (from another checkout, say) is using it, which holds its lock shared.
+  echo "real-blender: built the $DEBIAN root, Blender $(blender_version "$ROOT"), in $((SECONDS - start)) s"
+  # This suite's roots of other package lists, and its half-built leftovers, are stale now (other
+  # suites' roots are not): each is removed unless a run (from another checkout, say) is using it,
+  # which holds its lock shared.
   local old
   for old in "$CACHE/$SUITE"-*/; do
     old=${old%/}
@@ -116,17 +154,16 @@ inside() {
     HOME=/root LANG=C.UTF-8 "$@"
 }
 
-[ "$(id -u)" = 0 ] || { echo "real-blender: $0 needs root (debootstrap, chroot, mounts)" >&2; exit 1; }
-
-case "${1:-}" in
-  ensure) ensure ;;
+case "$COMMAND" in
+  ensure) [ $# = 0 ] || usage; ensure ;;
   run)
-    shift
-    [ -f "$ROOT/$STAMP" ] || { echo "real-blender: no finished root at $ROOT; run '$0 ensure' first" >&2; exit 1; }
+    [ $# -gt 0 ] || usage
+    [ -f "$ROOT/$STAMP" ] ||
+      { echo "real-blender: no finished $DEBIAN root at $ROOT; run '$0 ensure $SUITE' first" >&2; exit 1; }
     exec 8>>"$ROOT.in-use"
     flock -s 8  # kept by the command: no build from another checkout removes the root under it
     enter "$ROOT" "$@"
     ;;
   __inside) shift; inside "$@" ;;
-  *) echo "usage: $0 ensure | run CMD [ARG...]" >&2; exit 2 ;;
+  *) usage ;;
 esac
