@@ -31,11 +31,16 @@ MAX_TABS = 12
 COLLAPSED_HEADERS = 1.5
 #: A panel header's height at UI scale 1.
 _HEADER_PIXELS = 26
-#: The key the session binds (in the add-on key map, for its own use) to Blender's "Copy Python
-#: Command" of the button under the mouse: how it finds a button by what the button runs.
+#: How the session finds a button by what it runs: the Python command of the operator button under
+#: the mouse, copied with a key. Blender 5.2's Ctrl+C copies it; 4.3's copies nothing there, so
+#: the session binds Blender's "Copy Python Command" (which a key binding copies nothing with in
+#: 5.2) to COPY_COMMAND, in the add-on key map for its own use.
 COPY_COMMAND = dict(type="F10", value="PRESS", ctrl=True, shift=True)
+COMMAND_KEY = "ctrl+c" if bpy.app.version >= (5, 2, 0) else "ctrl+shift+F10"
 #: Pixels between probes when looking for buttons: less than a button's height (20 at scale 1).
 PROBE_STEP = 15
+#: Seconds for Blender to take the mouse over a button, then the copy key, while probing.
+PROBE_WAIT = 0.12
 
 
 def xdotool(*args: object) -> None:
@@ -167,18 +172,18 @@ def open_shot(shot: Shot, maximized: bool = True) -> Iterator[float]:
 
 def copied_under(x: int, y: int, key: str) -> Iterator[float]:
     """What ``key`` (a copy shortcut) copies with the mouse over (x, y): the Python command of an
-    operator button (ctrl+shift+F10, COPY_COMMAND), or a field's value (ctrl+c); "" over nothing."""
+    operator button (COMMAND_KEY), or a field's value (ctrl+c); "" over nothing."""
     window_manager = bpy.context.window_manager
     window_manager.clipboard = ""
     xdotool("mousemove", x, y)
-    yield 0.2
+    yield PROBE_WAIT
     xdotool("key", key)
-    yield 0.2
+    yield PROBE_WAIT
     return window_manager.clipboard
 
 
 def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = None,
-                 key: str = "ctrl+shift+F10") -> Iterator[float]:
+                 key: str = COMMAND_KEY) -> Iterator[float]:
     """Probe the region down a column (its middle unless ``x``) from its top until ``count``
     buttons are found whose copy (``key``: an operator's Python command, or with ctrl+c a field's
     value) ``wanted`` accepts: {copy: (x, y)} in the order they are drawn."""

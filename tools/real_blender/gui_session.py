@@ -13,8 +13,9 @@ and a crop to the shot's regions, empty rows cut off its bottom: ``OUT_DIR/<name
 prints "keyrig-gui: done" at the end; an exception prints its traceback and quits Blender, and
 in_root.sh fails on either a traceback or a missing "done".
 
-Then the trials of ``trials.TRIALS`` (what a user did, clicked and checked step by step), with a
-shortcut bound for the session's own use: it finds buttons by the Python command they run.
+Then the trials of ``trials.TRIALS`` (what a user did, clicked and checked step by step), their
+pictures in OUT_DIR/trials/, with a shortcut bound for the session's own use: it finds buttons by
+the Python command they run.
 """
 
 from __future__ import annotations
@@ -109,9 +110,11 @@ def session(out: Path) -> Iterator[float]:
         yield from photograph(shot, out)
     keymap = bpy.context.window_manager.keyconfigs.addon.keymaps.new("User Interface")
     copy_command = keymap.keymap_items.new("ui.copy_python_command_button", **COPY_COMMAND)
+    trials = out / "trials"
+    trials.mkdir(exist_ok=True)
     try:
         for trial in TRIALS:
-            yield from trial(out)
+            yield from trial(trials)
     finally:
         keymap.keymap_items.remove(copy_command)
     print("keyrig-gui: done")

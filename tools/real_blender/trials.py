@@ -1,6 +1,6 @@
 """The GUI session's trials: what a user did in the window, step by step, each step checked on
 Blender's data (keys, operators, settings), with Ctrl+Z and Ctrl+Shift+Z after each operator.
-``TRIALS`` lists them; each takes the session's output folder for its screenshots.
+``TRIALS`` lists them; each takes a folder for its screenshots (the session's OUT/trials).
 """
 
 from __future__ import annotations
@@ -18,6 +18,9 @@ from driving import (
 )
 from shots import Shot
 
+#: Seconds for Ctrl+Z or Ctrl+Shift+Z to be handled (a memfile undo step reloads the file's data).
+UNDO = 0.6
+
 def keyed_cube(context: bpy.types.Context) -> None:
     """The issue's scene: a cube keyed at frames 1, 25 and 49 in a 24 fps scene, keys selected."""
     bpy.ops.mesh.primitive_cube_add()
@@ -29,9 +32,16 @@ def keyed_cube(context: bpy.types.Context) -> None:
     context.scene.render.fps, context.scene.render.fps_base = 24, 1.0
 
 
+def cube_keys() -> bpy.types.FCurveKeyframePoints:
+    """The keys of the cube's one F-curve, looked up afresh (undo replaces the data), through
+    KeyRig's own lookup (Blender 4.4+ keeps F-curves in an action's slots)."""
+    from bl_ext.user_default.keyrig import anim_data
+
+    return anim_data.assigned_action(bpy.data.objects["Cube"])[1][0].keyframe_points
+
+
 def key_frames() -> list[float]:
-    """The cube's key frames, read afresh (undo replaces the data)."""
-    return [key.co.x for key in bpy.data.objects["Cube"].animation_data.action.fcurves[0].keyframe_points]
+    return [key.co.x for key in cube_keys()]
 
 
 def same_frames(frames: list[float], expected: list[float]) -> bool:
@@ -56,7 +66,7 @@ def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[
         raise RuntimeError(f"{label}: keys at {key_frames()}, expected {expected}")
     for keys, frames in (("ctrl+z", before), ("ctrl+shift+z", expected)) if undo else ():
         xdotool("key", keys)
-        yield 1.0
+        yield UNDO
         if not same_frames(key_frames(), frames):
             raise RuntimeError(f"{label}, then {keys}: keys at {key_frames()}, expected {frames}")
     print(f"keyrig-gui: {label}: {fps_from:g} → {fps_to:g} fps, keys at {[round(f, 3) for f in expected]}"
@@ -124,7 +134,7 @@ def frame_rate_trial(out: Path) -> Iterator[float]:
         yield EVENTS
         # Blender opens a menu at the entry chosen last: Home goes to the first one.
         xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
-        yield 1.0
+        yield UNDO
         frames = yield from checked_conversion(f"Key menu entry {name!r}", rates[name]["fps_from"],
                                                rates[name]["fps_to"], frames)
     capture(out / "frame-rate-trial.png")
@@ -172,7 +182,7 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
                               ("after Ctrl+Shift+Z", "ctrl+shift+z", 24.0)):
         if keys:
             xdotool("key", keys)
-            yield 1.0
+            yield UNDO
         shown = yield from shown_at(field)
         if shown != f"{rate:.1f}" or abs(scene_rate() - rate) > 1e-9:
             raise RuntimeError(f"{label} the scene runs at {scene_rate():g} fps and From shows {shown!r}")
@@ -204,11 +214,11 @@ def hovered_tooltip(out: Path, name: str, place: tuple[int, int]) -> Iterator[fl
     # Blender draws a tooltip below the mouse, shifted left to stay on the screen.
     box = ["-crop", f"680x120+{max(0, x - 620)}+{y + 8}", "+repage"]
     xdotool("mousemove", x, y - 40)
-    yield 1.0
+    yield 0.5
     before = out / "tooltip-before.png"
     capture(before)
     xdotool("mousemove", x, y)
-    yield 1.5
+    yield 1.2
     after = out / f"tooltip-{name}.png"
     capture(after)
     pixels = []
@@ -257,24 +267,126 @@ def shortcuts_trial(out: Path) -> Iterator[float]:
         xdotool("mousemove", (left + right) // 2, (top + bottom) // 2)
         yield EVENTS
         xdotool("key", keys)
-        yield 1.0
+        yield EVENTS
         xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
-        yield 1.0
+        yield UNDO
         ran = last_operator()
         if not check(ran) or (key_frames(), handles()) == before:
             raise RuntimeError(f"{keys} then entry {index} ran {ran.bl_idname}, changing "
                                f"{'nothing' if (key_frames(), handles()) == before else 'the keys'}")
         label = ran.bl_label
         xdotool("key", "ctrl+z")
-        yield 1.0
+        yield UNDO
         if (key_frames(), handles()) != before:
             raise RuntimeError(f"Ctrl+Z after {keys} did not bring the keys back")
         print(f"keyrig-gui: {keys}: {label} from the menu, undone")
 
 
 def handles() -> list[float]:
-    points = bpy.data.objects["Cube"].animation_data.action.fcurves[0].keyframe_points
+    points = cube_keys()
     return [value for point in points for value in (*point.handle_left, *point.handle_right)]
 
 
-TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial)
+def subdivided_suzanne(context: bpy.types.Context) -> None:
+    """Suzanne with a Subdivision modifier, the only selected object."""
+    bpy.ops.mesh.primitive_monkey_add()
+    monkey = context.view_layer.objects.active
+    monkey.name = "Suzanne"
+    monkey.modifiers.new("Subdivision", "SUBSURF")
+
+
+def suzanne_state() -> tuple:
+    """What the FFD operators change: Suzanne's modifiers, its shape keys, whether the cage exists,
+    where the cage's points are, and the middle of Suzanne as shown."""
+    monkey = bpy.data.objects["Suzanne"]
+    cage = bpy.data.objects.get("Suzanne FFD Cage")
+    points = () if cage is None else tuple(round(value, 5) for vertex in cage.data.vertices for value in vertex.co)
+    shapes = () if monkey.data.shape_keys is None else tuple(key.name for key in monkey.data.shape_keys.key_blocks)
+    shown = monkey.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    middle = tuple(round(sum(vertex.co[axis] for vertex in shown.vertices) / len(shown.vertices), 4) for axis in range(3))
+    return tuple(modifier.name for modifier in monkey.modifiers), shapes, cage is not None, points, middle
+
+
+def undone_and_redone(label: str, before: tuple, after: tuple) -> Iterator[float]:
+    """Ctrl+Z gives ``before`` back, Ctrl+Shift+Z ``after``."""
+    for keys, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
+        xdotool("key", keys)
+        yield UNDO
+        if suzanne_state() != expected:
+            raise RuntimeError(f"{label}, then {keys}: {suzanne_state()}, expected {expected}")
+
+
+def ffd_trial(out: Path) -> Iterator[float]:
+    """F3 finds Add FFD, which goes before the Subdivision; Tab into the cage and G moves the mesh;
+    each FFD button then runs and undoes, and Apply, Bake and Remove leave Suzanne active with the
+    Properties editor where it was."""
+    editor = "VIEW_3D"
+    yield from open_shot(Shot("ffd-trial", editor, subdivided_suzanne), maximized=False)
+    properties = next(area for area in window().screen.areas if area.type == "PROPERTIES").spaces.active
+    properties.context = "MODIFIER"
+    left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
+    middle = ((left + right) // 2, (top + bottom) // 2)
+    rest = suzanne_state()
+    xdotool("mousemove", *middle)
+    yield EVENTS
+    # F3's menu search, invoked as its key map item does (under Xvfb 5.2 did not always take the
+    # F3 key itself), then typed into and confirmed as a user does.
+    with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region_of(editor, "WINDOW")):
+        bpy.ops.wm.search_menu("INVOKE_DEFAULT")
+    yield 1.0
+    xdotool("type", "--delay", 40, "add ffd")
+    yield 1.0
+    xdotool("key", "Return")
+    yield 1.5
+    added = suzanne_state()
+    if last_operator().bl_idname != "KEYRIG_OT_ffd_add" or added[0] != ("KeyRig FFD", "Subdivision"):
+        raise RuntimeError(f"F3 \"add ffd\" ran {last_operator().bl_idname}, leaving the modifiers {added[0]}")
+    yield from undone_and_redone("Add FFD from F3", rest, added)
+    print("keyrig-gui: F3 found Add FFD; it went before the Subdivision; undone and redone")
+    # Tab into the cage (the active object), select every point, G with the mouse, click, Tab out.
+    xdotool("mousemove", *middle)
+    yield EVENTS
+    for keys in ("Tab", "a", "g"):
+        xdotool("key", keys)
+        yield EVENTS
+    for step in range(1, 7):
+        xdotool("mousemove", middle[0] + 15 * step, middle[1])
+        yield 0.1
+    xdotool("click", 1)
+    yield EVENTS
+    xdotool("key", "Tab")
+    yield 1.0
+    moved = suzanne_state()
+    if moved[3] == added[3] or moved[4] == added[4]:
+        raise RuntimeError(f"grabbing the cage's points moved the cage {moved[3] != added[3]}, the mesh "
+                           f"{moved[4] != added[4]} (middle {added[4]} → {moved[4]})")
+    print(f"keyrig-gui: G on the cage in Edit Mode moved Suzanne's middle from {added[4]} to {moved[4]}")
+    _, _, right, _ = screen_box(region_of(editor, "UI"))
+    sidebar_left = screen_box(region_of(editor, "UI"))[0]
+    buttons = {}
+    for x in (sidebar_left + (right - sidebar_left) // 4, sidebar_left + 3 * (right - sidebar_left) // 4):
+        wanted = ("keyrig.ffd_reset(", "keyrig.ffd_apply(") if not buttons else ("keyrig.ffd_remove(", "keyrig.ffd_bake")
+        found = yield from find_buttons(editor, "UI", lambda command: command.startswith(tuple(
+            f"bpy.ops.{name}" for name in wanted)), 2, x=x)
+        buttons.update({command.split("(")[0].removeprefix("bpy.ops.keyrig."): place for command, place in found.items()})
+    for name in ("ffd_reset", "ffd_bake_shape_key", "ffd_apply", "ffd_remove"):
+        before = suzanne_state()
+        yield from click(*buttons[name])
+        yield 1.0
+        after = suzanne_state()
+        monkey = bpy.data.objects["Suzanne"]
+        if after == before or last_operator().bl_idname != f"KEYRIG_OT_{name}":
+            raise RuntimeError(f"the {name} button ran {last_operator().bl_idname}, changing {after != before}")
+        if name != "ffd_reset" and (bpy.context.view_layer.objects.active != monkey or not monkey.select_get()
+                                    or properties.context != "MODIFIER"):
+            raise RuntimeError(f"after {name} the active object is {bpy.context.view_layer.objects.active} and "
+                               f"the Properties editor shows {properties.context}")
+        yield from undone_and_redone(f"the {name} button", before, after)
+        if name != "ffd_reset":
+            xdotool("key", "ctrl+z")  # the FFD back for the next button
+            yield UNDO
+        print(f"keyrig-gui: {name}: ran from its button, undone and redone")
+    capture(out / "ffd-trial.png")
+
+
+TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, ffd_trial)
