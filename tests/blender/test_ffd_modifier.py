@@ -437,3 +437,18 @@ def test_an_ffd_preset_equals_its_values_by_hand(keyrig, scene, run, preset) -> 
         move_cage(cage_of(keyrig, obj), seed=12)
     np.testing.assert_array_equal(evaluated(by_preset), evaluated(by_hand))
     np.testing.assert_array_equal(original(cage_of(keyrig, by_preset)), original(cage_of(keyrig, by_hand)))
+
+
+@pytest.mark.parametrize("operator", ["ffd_add", "ffd_apply", "ffd_remove", "ffd_reset"])
+def test_redo_after_undo_gives_the_operator_result_again(keyrig, scene, run, operator) -> None:
+    obj = mesh_object("Blob", cloud())
+    if operator != "ffd_add":
+        assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
+        move_cage(cage_of(keyrig, obj), seed=2)
+    _undoable(run, operator, target="Blob")
+    after = len(bpy.data.objects), evaluated(bpy.data.objects["Blob"])
+    bpy.ops.ed.undo()
+    assert bpy.ops.ed.redo() == {"FINISHED"}
+    obj = bpy.data.objects["Blob"]
+    assert len(bpy.data.objects) == after[0]
+    np.testing.assert_array_equal(evaluated(obj), after[1])

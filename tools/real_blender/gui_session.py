@@ -23,6 +23,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import tempfile
+import time
 import traceback
 import warnings
 from collections.abc import Iterator
@@ -114,7 +115,9 @@ def session(out: Path) -> Iterator[float]:
     trials.mkdir(exist_ok=True)
     try:
         for trial in TRIALS:
+            start = time.monotonic()
             yield from trial(trials)
+            print(f"keyrig-gui: {trial.__name__} passed in {time.monotonic() - start:.0f} s")
     finally:
         keymap.keymap_items.remove(copy_command)
     print("keyrig-gui: done")

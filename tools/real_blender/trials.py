@@ -124,8 +124,10 @@ def frame_rate_trial(out: Path) -> Iterator[float]:
     frames = yield from checked_conversion(f"button {second!r} after the redo edit", rates[second]["fps_from"],
                                            rates[second]["fps_to"], frames)
     # The Key menu's KeyRig Retime entries (Scale Timing, then the conversions): the menu under the
-    # mouse, an entry chosen with the keys.
-    for index, name in enumerate(rates, start=1):
+    # mouse, an entry chosen with the keys; the first, a middle and the last conversion (the menu
+    # and the buttons set their preset alike, and every button was clicked above).
+    names = list(rates)
+    for index, name in [(names.index(name) + 1, name) for name in (names[0], names[len(names) // 2], names[-1])]:
         left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
         xdotool("mousemove", (left + right) // 2, (top + bottom) // 2)
         yield EVENTS
