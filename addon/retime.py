@@ -35,6 +35,11 @@ SUBFRAMES = (
 )
 
 
+def scene_rate(scene: bpy.types.Scene) -> float:
+    """The scene's frame rate in frames per second (29.97 is fps 30 over fps_base 1.001)."""
+    return scene.render.fps / scene.render.fps_base
+
+
 FPS_PIVOTS = (
     ("START", "Scene Start", "The scene's start frame stays where it is (a shot at 1001 still starts at 1001)"),
     ("FRAME", "Frame", "The frame given in Pivot Frame stays where it is (0 counts seconds from frame 0)"),
@@ -281,8 +286,7 @@ class KEYRIG_OT_retime_fps(_RetimeOperator, bpy.types.Operator):
         if not self.apply_preset():
             return {"CANCELLED"}
         if not self.properties.is_property_set("fps_from"):
-            render = context.scene.render
-            self.fps_from = render.fps / render.fps_base
+            self.fps_from = scene_rate(context.scene)
         return self.execute(context)
 
     def draw_own(self, layout: bpy.types.UILayout) -> None:

@@ -18,6 +18,7 @@ from .retime import (
     KEYRIG_OT_retime_pins,
     KEYRIG_OT_retime_scale,
     KEYRIG_PG_retime_pin,
+    scene_rate,
 )
 
 
@@ -40,12 +41,8 @@ def fps_presets() -> list[str]:
     return [name for _, _, name in sorted(conversions)]
 
 
-def _scene_rate(scene: bpy.types.Scene) -> float:
-    return scene.render.fps / scene.render.fps_base
-
-
 def _get_fps_from(settings: "KEYRIG_PG_retime") -> float:
-    return _scene_rate(settings.id_data) if settings.fps_from_scene else settings.fps_from_typed
+    return scene_rate(settings.id_data) if settings.fps_from_scene else settings.fps_from_typed
 
 
 def _set_fps_from(settings: "KEYRIG_PG_retime", value: float) -> None:
@@ -145,8 +142,7 @@ class KEYRIG_OT_retime_pin_remove(bpy.types.Operator):
 
 def duration_text(scene: bpy.types.Scene, time_map: timing.TimeMap | None, rate: float | None = None) -> str:
     """E.g. "1–120: 120 frames, 5.00 s" for the scene range, and where ``time_map`` takes it."""
-    render = scene.render
-    old_rate = render.fps / render.fps_base
+    old_rate = scene_rate(scene)
     start, end = scene.frame_start, scene.frame_end
     text = f"{start}–{end}: {end - start + 1} frames, {(end - start + 1) / old_rate:.2f} s"
     if time_map is None:
