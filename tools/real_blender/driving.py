@@ -199,6 +199,12 @@ def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = Non
     raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
 
 
+def columns(editor: str, kind: str) -> tuple[int, int]:
+    """The x of the middle of a region's two halves: where a two-column row of buttons is probed."""
+    left, _, right, _ = screen_box(region_of(editor, kind))
+    return left + (right - left) // 4, left + 3 * (right - left) // 4
+
+
 def click(x: int, y: int) -> Iterator[float]:
     xdotool("mousemove", x, y)
     yield EVENTS

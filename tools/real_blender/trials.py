@@ -13,7 +13,7 @@ import bpy
 import numpy as np
 
 from driving import (
-    EVENTS, PROBE_STEP, capture, click, copied_under, editor_area, find_buttons, last_operator, open_redo_panel,
+    EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, last_operator, open_redo_panel,
     open_shot, redrawn, region_of, screen_box, window, xdotool,
 )
 from shots import Shot
@@ -96,15 +96,9 @@ def frame_rate_trial(out: Path) -> Iterator[float]:
     frames = yield from checked_conversion(f"button {first!r}", rates[first]["fps_from"], rates[first]["fps_to"],
                                            frames, undo=False)
     yield from open_redo_panel(editor)
-    left, top, right, bottom = screen_box(region_of(editor, "HUD"))
-    field = None
-    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP // 2):
-        value = yield from copied_under((left + right) // 2, y, "ctrl+c")
-        if value and abs(float(value) - last_operator().properties.fps_to) < 1e-3:
-            field = ((left + right) // 2, y)
-            break
-    if field is None:
-        raise RuntimeError("no To field in the frame-rate redo panel")
+    shown_to = f"{last_operator().properties.fps_to:.1f}"
+    found = yield from find_buttons(editor, "HUD", lambda value: value == shown_to, 1, key="ctrl+c")
+    field = next(iter(found.values()))
     before = list(frames)
     xdotool("mousemove", *field)
     yield EVENTS
@@ -151,22 +145,17 @@ def keyed_cube_at_30(context: bpy.types.Context) -> None:
 
 
 def scene_rate() -> float:
-    render = bpy.context.scene.render
-    return render.fps / render.fps_base
+    from bl_ext.user_default.keyrig.retime import scene_rate
+
+    return scene_rate(bpy.context.scene)
 
 
 def from_field(editor: str) -> Iterator[float]:
     """Where the Frame Rate box's From field is, found by the value it shows (the scene's rate)."""
-    left, _, right, _ = screen_box(region_of(editor, "UI"))
     shown = f"{scene_rate():.1f}"
-    found = yield from find_buttons(editor, "UI", lambda value: value == shown, 1, x=left + (right - left) // 4,
+    found = yield from find_buttons(editor, "UI", lambda value: value == shown, 1, x=columns(editor, "UI")[0],
                                     key="ctrl+c")
     return next(iter(found.values()))
-
-
-def shown_at(place: tuple[int, int]) -> Iterator[float]:
-    value = yield from copied_under(*place, "ctrl+c")
-    return value
 
 
 def retime_panel_trial(out: Path) -> Iterator[float]:
@@ -185,7 +174,7 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
         if keys:
             xdotool("key", keys)
             yield UNDO
-        shown = yield from shown_at(field)
+        shown = yield from copied_under(*field, "ctrl+c")
         if shown != f"{rate:.1f}" or abs(scene_rate() - rate) > 1e-9:
             raise RuntimeError(f"{label} the scene runs at {scene_rate():g} fps and From shows {shown!r}")
         print(f"keyrig-gui: {label} the scene and the From field are at {rate:g} fps")
@@ -234,16 +223,16 @@ def hovered_tooltip(out: Path, name: str, place: tuple[int, int]) -> Iterator[fl
 
 
 def tooltips_trial(out: Path) -> Iterator[float]:
-    """Each interpolator button and frame-rate button shows its own tooltip (captured)."""
+    """Each interpolator button shows its own tooltip (captured)."""
     from bl_ext.user_default.keyrig import interpolate
 
     editor = "GRAPH_EDITOR"
     yield from open_shot(Shot("tooltips-trial", editor, keyed_cube))
-    left, _, right, _ = screen_box(region_of(editor, "UI"))
+    # Two columns of buttons, row by row: the left one holds the odd one out.
+    count = len(interpolate.MODES)
     buttons = {}
-    for x in (left + (right - left) // 4, left + 3 * (right - left) // 4):
-        found = yield from find_buttons(editor, "UI", lambda command: "keyrig.interpolate(" in command, 4 if buttons else 5,
-                                        x=x)
+    for x, in_column in zip(columns(editor, "UI"), ((count + 1) // 2, count // 2)):
+        found = yield from find_buttons(editor, "UI", lambda command: "keyrig.interpolate(" in command, in_column, x=x)
         buttons.update(found)
     modes = {command.split("mode='")[1].split("'")[0]: place for command, place in buttons.items()}
     for mode, *_ in interpolate.MODES:
@@ -363,13 +352,10 @@ def ffd_trial(out: Path) -> Iterator[float]:
         raise RuntimeError(f"grabbing the cage's points moved the cage {moved[3] != added[3]}, the mesh "
                            f"{moved[4] != added[4]} (middle {added[4]} → {moved[4]})")
     print(f"keyrig-gui: G on the cage in Edit Mode moved Suzanne's middle from {added[4]} to {moved[4]}")
-    _, _, right, _ = screen_box(region_of(editor, "UI"))
-    sidebar_left = screen_box(region_of(editor, "UI"))[0]
     buttons = {}
-    for x in (sidebar_left + (right - sidebar_left) // 4, sidebar_left + 3 * (right - sidebar_left) // 4):
-        wanted = ("keyrig.ffd_reset(", "keyrig.ffd_apply(") if not buttons else ("keyrig.ffd_remove(", "keyrig.ffd_bake")
+    for x, wanted in zip(columns(editor, "UI"), (("ffd_reset(", "ffd_apply("), ("ffd_remove(", "ffd_bake"))):
         found = yield from find_buttons(editor, "UI", lambda command: command.startswith(tuple(
-            f"bpy.ops.{name}" for name in wanted)), 2, x=x)
+            f"bpy.ops.keyrig.{name}" for name in wanted)), 2, x=x)
         buttons.update({command.split("(")[0].removeprefix("bpy.ops.keyrig."): place for command, place in found.items()})
     for name in ("ffd_reset", "ffd_bake_shape_key", "ffd_apply", "ffd_remove"):
         before = suzanne_state()
