@@ -102,6 +102,12 @@ class LatticeProperties:
                           description="How points outside the cage deform")
 
 
+def _vertex_group() -> StringProperty:
+    """A ``vertex_group`` property: the FFD modifier's Mask, as Add FFD and the panel set it."""
+    return StringProperty(name="Vertex Group",
+                          description="Deform only by this vertex group's weights (empty: all vertices)")
+
+
 PRESETS = preset_library.Family(
     "ffd", "FFD", settings="keyrig_ffd", keys=("resolution", "basis", "orientation", "padding", "outside"),
     # Presets saved before FFD sizes were control points hold divisions, degrees per axis.
@@ -300,8 +306,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
 
     strength: FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
                             description="How much of the deformation to apply")
-    vertex_group: StringProperty(name="Vertex Group",
-                                 description="Deform only by this vertex group's weights (empty: all vertices)")
+    vertex_group: _vertex_group()
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
@@ -390,6 +395,39 @@ class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
             else:
                 ffd_rig.write_positions(rig.cage.data, ffd_rig.cage_points(rig.cage)[1])
         return f"Reset {_plural(len(work), 'cage')} to rest"
+
+
+class KEYRIG_OT_ffd_vertex_group(_FFDOperator, bpy.types.Operator):
+    """Deform only by a vertex group's weights, or every vertex: the FFD modifier's Mask input"""
+
+    bl_idname = "keyrig.ffd_vertex_group"
+    bl_label = "Set FFD Vertex Group"
+
+    vertex_group: _vertex_group()
+
+    def draw(self, context: bpy.types.Context) -> None:
+        self.layout.use_property_split = True
+        obj = bpy.data.objects.get(self.target) or context.active_object
+        if obj is not None and ffd_rig.targets_of_cage(obj):
+            obj = ffd_rig.targets_of_cage(obj)[0][0]
+        if obj is not None and obj.type == "MESH":
+            self.layout.prop_search(self, "vertex_group", obj, "vertex_groups")
+        else:
+            self.layout.prop(self, "vertex_group")
+
+    def run(self, context: bpy.types.Context) -> str:
+        work = rigs(context, self.target)
+        for rig in work:
+            _check_editable(rig.obj)
+            if self.vertex_group and self.vertex_group not in rig.obj.vertex_groups:
+                raise Refusal(f"'{rig.obj.name}' has no vertex group '{self.vertex_group}'")
+        for rig in work:
+            ffd_rig.set_vertex_group(rig.modifier, self.vertex_group)
+            rig.obj.update_tag()
+        names = ", ".join(f"'{rig.obj.name}'" for rig in work)
+        if self.vertex_group:
+            return f"The FFD of {names} deforms by the weights of vertex group '{self.vertex_group}'"
+        return f"The FFD of {names} deforms every vertex"
 
 
 def _check_cage(rig: ffd_rig.Rig) -> None:
@@ -612,6 +650,7 @@ class KEYRIG_OT_ffd_remove(_FFDOperator, bpy.types.Operator):
 CLASSES = (
     KEYRIG_OT_ffd_add,
     KEYRIG_OT_ffd_reset,
+    KEYRIG_OT_ffd_vertex_group,
     KEYRIG_OT_ffd_set_resolution,
     KEYRIG_OT_ffd_apply,
     KEYRIG_OT_ffd_bake_shape_key,

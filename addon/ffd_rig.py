@@ -320,9 +320,19 @@ def add_modifier(target: bpy.types.Object, lattice: ffd.Lattice, cage: bpy.types
     node_inputs.set_value(modifier, ids[ffd_nodes.STRENGTH], float(strength))
     node_inputs.set_value(modifier, ids[ffd_nodes.EXTRAPOLATE], bool(extrapolate))
     if vertex_group:
-        node_inputs.use_attribute(modifier, ids[ffd_nodes.MASK], vertex_group)
+        set_vertex_group(modifier, vertex_group)
     target.modifiers.active = modifier
     return modifier
+
+
+def vertex_group(modifier: bpy.types.Modifier) -> str:
+    """The vertex group whose weights the FFD's Mask input reads, or "" when it reads its value."""
+    return node_inputs.attribute(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK])
+
+
+def set_vertex_group(modifier: bpy.types.Modifier, name: str) -> None:
+    """Make the FFD's Mask read the vertex group `name`, or its value (1 unless changed) when ""."""
+    node_inputs.use_attribute(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK], name)
 
 
 def set_frame(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:

@@ -22,6 +22,7 @@ from .ffd_operators import (
     KEYRIG_OT_ffd_remove,
     KEYRIG_OT_ffd_reset,
     KEYRIG_OT_ffd_set_resolution,
+    KEYRIG_OT_ffd_vertex_group,
     LatticeProperties,
     draw_resolution,
 )
@@ -46,6 +47,25 @@ def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
         return ffd_rig.Rig.of(*pairs[0])
     except ValueError:
         return None
+
+
+class KEYRIG_MT_ffd_vertex_group(bpy.types.Menu):
+    """The shown FFD's vertex group: every vertex, or one group's weights (type to search)"""
+
+    bl_idname = "KEYRIG_MT_ffd_vertex_group"
+    bl_label = "Vertex Group"
+    bl_options = {"SEARCH_ON_KEY_PRESS"}
+
+    def draw(self, context: bpy.types.Context) -> None:
+        rig = active_rig(context)
+        if rig is None:
+            self.layout.label(text="Select an object with a KeyRig FFD, or its cage")
+            return
+        entries = [("All Vertices", "", "NONE"), *((group.name, group.name, "GROUP_VERTEX")
+                                                  for group in rig.obj.vertex_groups)]
+        for text, name, icon in entries:
+            button = self.layout.operator(KEYRIG_OT_ffd_vertex_group.bl_idname, text=text, icon=icon)
+            button.target, button.vertex_group = rig.obj.name, name
 
 
 def _warning(layout: bpy.types.UILayout, text: str) -> None:
@@ -74,7 +94,18 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     column.use_property_split = True
     node_inputs.draw(column, modifier, ids[ffd_nodes.CAGE], text="Cage")
     node_inputs.draw(column, modifier, ids[ffd_nodes.STRENGTH], text="Strength", slider=True)
-    node_inputs.draw_with_attribute(column, modifier, ids[ffd_nodes.MASK], "Mask", "Vertex Group")
+    # The Mask input, which Blender's modifier panel shows as a value with an attribute toggle, as
+    # the one vertex-group field Add FFD's redo panel has; chosen through an operator, so that
+    # Ctrl+Z takes it back.
+    row = column.row(align=True)
+    split = row.split(factor=0.4, align=True)
+    split.alignment = "RIGHT"
+    split.label(text="Vertex Group")
+    split.menu(KEYRIG_MT_ffd_vertex_group.bl_idname, text=ffd_rig.vertex_group(modifier) or "All Vertices",
+               icon="GROUP_VERTEX")
+    decorator = row.row()  # where the other rows have their keyframe decorator
+    decorator.ui_units_x = 1.0
+    decorator.label(icon="BLANK1")
     if rig.lattice.basis == "BERNSTEIN":
         node_inputs.draw(column, modifier, ids[ffd_nodes.EXTRAPOLATE], text="Extrapolate")
     row = box.row(align=True)
@@ -143,7 +174,8 @@ def _draw_object_menu(self, context: bpy.types.Context) -> None:
     self.layout.menu(KEYRIG_MT_object_ffd.bl_idname)
 
 
-CLASSES = (KEYRIG_PG_ffd, preset_library.menu(PRESETS), KEYRIG_PT_view_3d_ffd, KEYRIG_MT_object_ffd)
+CLASSES = (KEYRIG_PG_ffd, preset_library.menu(PRESETS), KEYRIG_MT_ffd_vertex_group, KEYRIG_PT_view_3d_ffd,
+           KEYRIG_MT_object_ffd)
 _register, _unregister = sidebar.panel_module_registrar(CLASSES, "keyrig_ffd", KEYRIG_PG_ffd, "KeyRig FFD")
 
 

@@ -83,21 +83,3 @@ def draw(layout: bpy.types.UILayout, modifier: bpy.types.Modifier, identifier: s
     else:
         layout.prop(modifier, f'["{identifier}"]', **options)
 
-
-def draw_with_attribute(layout: bpy.types.UILayout, modifier: bpy.types.Modifier, identifier: str,
-                        text: str, attribute_text: str) -> None:
-    """The input's value, or the attribute it reads, with the switch between the two."""
-    row = layout.row(align=True)
-    if INPUTS_AS_RNA:
-        struct = getattr(modifier.properties.inputs, identifier)
-        if struct.type == "ATTRIBUTE":
-            row.prop(struct, "attribute_name", text=attribute_text)
-        else:
-            row.prop(struct, "value", text=text, slider=True)
-        row.prop(struct, "type", text="", icon_only=True)
-    else:
-        if modifier.get(f"{identifier}_use_attribute"):
-            row.prop(modifier, f'["{identifier}_attribute_name"]', text=attribute_text)
-        else:
-            row.prop(modifier, f'["{identifier}"]', text=text, slider=True)
-        row.prop(modifier, f'["{identifier}_use_attribute"]', text="", icon="GROUP_VERTEX")

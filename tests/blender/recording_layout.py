@@ -49,6 +49,10 @@ class RecordingLayout:
     def prop(self, data, name: str, **kwargs) -> None:
         self.calls["prop"].append((data, name))
 
+    def prop_search(self, data, name: str, search_data, search_name: str, **kwargs) -> None:
+        self.calls["prop"].append((data, name))
+        self.calls.setdefault("prop_search", []).append((data, name, search_data, search_name))
+
     def label(self, text: str = "", icon: str = "NONE") -> None:
         self.calls["label"].append(text)
 
@@ -57,8 +61,9 @@ class RecordingLayout:
         self.calls["operator"].append((idname, text, icon, button))
         return button
 
-    def menu(self, idname: str, text: str = "") -> None:
+    def menu(self, idname: str, text: str = "", icon: str = "NONE") -> None:
         self.calls.setdefault("menu", []).append(idname)
+        self.calls.setdefault("menu_text", []).append(text)
 
     def operator_menu_enum(self, idname: str, prop: str, text: str = "") -> None:
         self.calls["operator_menu_enum"].append((idname, prop, text))

@@ -5,10 +5,11 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import bpy
+import numpy as np
 import pytest
 
 from recording_layout import RecordingLayout, menu_entry
-from test_ffd_modifier import cage_of, cloud, mesh_object
+from test_ffd_modifier import cage_of, cloud, evaluated, mesh_object, modifier_of, move_cage, original
 
 
 def draw_panel(keyrig) -> RecordingLayout:
@@ -136,6 +137,70 @@ def test_the_panel_shows_the_active_rig_and_its_buttons(keyrig, scene, run) -> N
     # The modifier's own inputs are drawn live: every one resolves to a real property.
     for data, name in layout.calls["prop"]:
         assert name in data.bl_rna.properties or (name.startswith('["') and name[2:-2] in data.keys()), name
+
+
+def blob_with_a_front_group() -> bpy.types.Object:
+    """A Blob whose vertex group "Front" weighs its first half of vertices 1, the rest 0."""
+    obj = mesh_object("Blob", cloud())
+    count = len(obj.data.vertices)
+    obj.vertex_groups.new(name="Front").add(list(range(count // 2)), 1.0, "REPLACE")
+    return obj
+
+
+def vertex_group_menu(keyrig) -> list[tuple[str, str, str]]:
+    """The panel's Vertex Group menu as drawn: (text, target, vertex group) of each entry."""
+    layout = RecordingLayout()
+    bpy.types.KEYRIG_MT_ffd_vertex_group.draw(SimpleNamespace(layout=layout), bpy.context)
+    assert {idname for idname, *_ in layout.calls["operator"]} <= {"keyrig.ffd_vertex_group"}
+    return [(text, button.target, button.vertex_group) for _, text, _, button in layout.calls["operator"]]
+
+
+def test_the_panel_shows_the_ffds_mask_as_one_vertex_group_field_as_the_redo_panel_does(keyrig, scene, run) -> None:
+    obj = blob_with_a_front_group()
+    assert run("ffd_add", resolution=(3, 3, 3), vertex_group="Front")[0] == {"FINISHED"}
+    layout = draw_panel(keyrig)  # the new cage is active: the panel shows the FFD it drives
+    assert layout.calls["menu"] == ["KEYRIG_MT_ffd_vertex_group"] and layout.calls["menu_text"] == ["Front"]
+    assert "Vertex Group" in layout.calls["label"]
+    mask = keyrig.node_inputs.identifiers(modifier_of(obj).node_group)["Mask"]
+    assert not [prop for _, prop in layout.calls["prop"] if mask in prop], "the Mask input is drawn as well"
+    assert vertex_group_menu(keyrig) == [("All Vertices", "Blob", ""), ("Front", "Blob", "Front")]
+    run("ffd_vertex_group", target="Blob", vertex_group="")
+    assert draw_panel(keyrig).calls["menu_text"] == ["All Vertices"]
+
+
+def test_choosing_a_vertex_group_masks_the_deformation_and_all_vertices_clears_it(keyrig, scene, run) -> None:
+    obj = blob_with_a_front_group()
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
+    move_cage(cage_of(keyrig, obj), seed=2)
+    rest, count = original(obj), len(obj.data.vertices)
+    assert (np.abs(evaluated(obj) - rest).max(axis=1) > 1e-4).all()
+    result, message = run("ffd_vertex_group", target="Blob", vertex_group="Front")
+    assert result == {"FINISHED"} and message == "The FFD of 'Blob' deforms by the weights of vertex group 'Front'"
+    assert keyrig.ffd_rig.vertex_group(modifier_of(obj)) == "Front"
+    moved = np.abs(evaluated(obj) - rest).max(axis=1) > 1e-4
+    assert moved[: count // 2].all() and not moved[count // 2:].any()
+    result, message = run("ffd_vertex_group", target="Blob", vertex_group="")
+    assert result == {"FINISHED"} and message == "The FFD of 'Blob' deforms every vertex"
+    assert (np.abs(evaluated(obj) - rest).max(axis=1) > 1e-4).all()
+
+
+def test_a_missing_vertex_group_is_refused_and_changes_nothing(keyrig, scene, run) -> None:
+    obj = blob_with_a_front_group()
+    assert run("ffd_add", resolution=(3, 3, 3), vertex_group="Front")[0] == {"FINISHED"}
+    result, message = run("ffd_vertex_group", target="Blob", vertex_group="Back")
+    assert result == {"CANCELLED"} and message == "'Blob' has no vertex group 'Back'; nothing was changed"
+    assert keyrig.ffd_rig.vertex_group(modifier_of(obj)) == "Front"
+
+
+def test_the_vertex_group_redo_panel_searches_the_targets_groups(keyrig, scene, run) -> None:
+    obj = blob_with_a_front_group()
+    assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
+    layout = RecordingLayout()
+    operator = SimpleNamespace(layout=layout, target="", vertex_group="Front")
+    keyrig.ffd_operators.KEYRIG_OT_ffd_vertex_group.draw(operator, bpy.context)  # the cage is active
+    assert layout.calls["prop_search"] == [(operator, "vertex_group", obj, "vertex_groups")]
+    properties = _operator_properties("keyrig.ffd_vertex_group")
+    assert properties["vertex_group"].name == _operator_properties("keyrig.ffd_add")["vertex_group"].name
 
 
 def test_a_selected_cage_shows_the_rig_it_drives(keyrig, scene, run) -> None:

@@ -279,23 +279,30 @@ def handles() -> list[float]:
 
 
 def subdivided_suzanne(context: bpy.types.Context) -> None:
-    """Suzanne with a Subdivision modifier, the only selected object."""
+    """Suzanne with a Subdivision modifier and a vertex group "Left" (her left half, x > 0), the
+    only selected object."""
     bpy.ops.mesh.primitive_monkey_add()
     monkey = context.view_layer.objects.active
     monkey.name = "Suzanne"
     monkey.modifiers.new("Subdivision", "SUBSURF")
+    left = [vertex.index for vertex in monkey.data.vertices if vertex.co.x > 0]
+    monkey.vertex_groups.new(name="Left").add(left, 1.0, "REPLACE")
 
 
 def suzanne_state() -> tuple:
-    """What the FFD operators change: Suzanne's modifiers, its shape keys, whether the cage exists,
-    where the cage's points are, and the middle of Suzanne as shown."""
+    """What the FFD operators and panel change: Suzanne's modifiers, its shape keys, whether the
+    cage exists, where the cage's points are, the middle of Suzanne as shown, and the vertex group
+    the FFD panel shows."""
+    from bl_ext.user_default.keyrig.ffd_rig import vertex_group
+
     monkey = bpy.data.objects["Suzanne"]
     cage = bpy.data.objects.get("Suzanne FFD Cage")
     points = () if cage is None else tuple(round(value, 5) for vertex in cage.data.vertices for value in vertex.co)
     shapes = () if monkey.data.shape_keys is None else tuple(key.name for key in monkey.data.shape_keys.key_blocks)
     shown = monkey.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
     middle = tuple(round(sum(vertex.co[axis] for vertex in shown.vertices) / len(shown.vertices), 4) for axis in range(3))
-    return tuple(modifier.name for modifier in monkey.modifiers), shapes, cage is not None, points, middle
+    group = "" if "KeyRig FFD" not in monkey.modifiers else vertex_group(monkey.modifiers["KeyRig FFD"])
+    return tuple(modifier.name for modifier in monkey.modifiers), shapes, cage is not None, points, middle, group
 
 
 def undone_and_redone(label: str, before: tuple, after: tuple) -> Iterator[float]:
@@ -352,6 +359,29 @@ def ffd_trial(out: Path) -> Iterator[float]:
         raise RuntimeError(f"grabbing the cage's points moved the cage {moved[3] != added[3]}, the mesh "
                            f"{moved[4] != added[4]} (middle {added[4]} → {moved[4]})")
     print(f"keyrig-gui: G on the cage in Edit Mode moved Suzanne's middle from {added[4]} to {moved[4]}")
+    # The panel's one Vertex Group field, between Strength and Extrapolate (found by the data paths
+    # Ctrl+Shift+C copies), chosen from its menu by typing, as a user does: then only Suzanne's left
+    # half follows the cage.
+    from bl_ext.user_default.keyrig import node_inputs
+
+    ids = node_inputs.identifiers(bpy.data.objects["Suzanne"].modifiers["KeyRig FFD"].node_group)
+    inputs = (ids["Strength"], ids["Extrapolate"])
+    found = yield from find_buttons(editor, "UI", lambda path: any(name in path for name in inputs), 2,
+                                    x=columns(editor, "UI")[1], key="ctrl+shift+c")
+    (x, above), (_, below) = found.values()
+    yield from click(x, (above + below) // 2)
+    yield 0.5
+    xdotool("type", "--delay", 40, "Left")
+    yield EVENTS
+    xdotool("key", "Return")
+    yield 1.0
+    masked = suzanne_state()
+    if masked[5] != "Left" or masked[4] == moved[4] or last_operator().bl_idname != "KEYRIG_OT_ffd_vertex_group":
+        raise RuntimeError(f"choosing 'Left' in the Vertex Group menu ran {last_operator().bl_idname}, giving "
+                           f"{masked[5]!r}, the middle {masked[4]}")
+    yield from undone_and_redone("picking a vertex group", moved, masked)
+    print(f"keyrig-gui: the Vertex Group menu masked the FFD by 'Left' (middle {moved[4]} → {masked[4]}); "
+          "undone and redone")
     buttons = {}
     for x, wanted in zip(columns(editor, "UI"), (("ffd_reset(", "ffd_apply("), ("ffd_remove(", "ffd_bake"))):
         found = yield from find_buttons(editor, "UI", lambda command: command.startswith(tuple(
