@@ -9,7 +9,7 @@ Generators yield the seconds to wait before they go on (the GUI session runs the
 from __future__ import annotations
 
 import subprocess
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import bpy
@@ -39,8 +39,13 @@ COPY_COMMAND = dict(type="F10", value="PRESS", ctrl=True, shift=True)
 COMMAND_KEY = "ctrl+c" if bpy.app.version >= (5, 2, 0) else "ctrl+shift+F10"
 #: Pixels between probes when looking for buttons: less than a button's height (20 at scale 1).
 PROBE_STEP = 15
-#: Seconds for Blender to take the mouse over a button, then the copy key, while probing.
-PROBE_WAIT = 0.12
+#: Seconds for Blender to take the mouse over a button, then the copy key, while probing; a probe
+#: down a column that misses a button probes again at twice the wait before it fails.
+PROBE_WAIT = 0.06
+#: The longest wait for keys just sent (Ctrl+Z, Ctrl+Shift+Z, a menu entry) to take effect, and
+#: the time between looks, in seconds.
+SETTLE_TIMEOUT = 10.0
+SETTLE_STEP = 0.1
 
 
 def xdotool(*args: object) -> None:
@@ -170,15 +175,15 @@ def open_shot(shot: Shot, maximized: bool = True) -> Iterator[float]:
     yield from choose_tab(shot)
 
 
-def copied_under(x: int, y: int, key: str) -> Iterator[float]:
+def copied_under(x: int, y: int, key: str, wait: float = 2 * PROBE_WAIT) -> Iterator[float]:
     """What ``key`` (a copy shortcut) copies with the mouse over (x, y): the Python command of an
     operator button (COMMAND_KEY), or a field's value (ctrl+c); "" over nothing."""
     window_manager = bpy.context.window_manager
     window_manager.clipboard = ""
     xdotool("mousemove", x, y)
-    yield PROBE_WAIT
+    yield wait
     xdotool("key", key)
-    yield PROBE_WAIT
+    yield wait
     return window_manager.clipboard
 
 
@@ -189,14 +194,27 @@ def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = Non
     value) ``wanted`` accepts: {copy: (x, y)} in the order they are drawn."""
     left, top, right, bottom = screen_box(region_of(editor, kind))
     x = (left + right) // 2 if x is None else x
-    found: dict[str, tuple[int, int]] = {}
-    for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP):
-        command = yield from copied_under(x, y, key)
-        if wanted(command) and command not in found:
-            found[command] = (x, y)
-            if len(found) == count:
-                return found
+    for wait in (PROBE_WAIT, 2 * PROBE_WAIT):
+        found: dict[str, tuple[int, int]] = {}
+        for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP):
+            command = yield from copied_under(x, y, key, wait)
+            if wanted(command) and command not in found:
+                found[command] = (x, y)
+                if len(found) == count:
+                    return found
     raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
+
+
+def settled(check: Callable[[], bool]) -> Iterator[float]:
+    """Wait until ``check()`` holds, as it does once Blender has handled the keys just sent:
+    whether it did within SETTLE_TIMEOUT."""
+    waited = 0.0
+    while waited < SETTLE_TIMEOUT:
+        yield SETTLE_STEP
+        waited += SETTLE_STEP
+        if check():
+            return True
+    return False
 
 
 def columns(editor: str, kind: str) -> tuple[int, int]:

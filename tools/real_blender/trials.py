@@ -13,13 +13,11 @@ import bpy
 import numpy as np
 
 from driving import (
-    EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, last_operator, open_redo_panel,
-    open_shot, redrawn, region_of, screen_box, window, xdotool,
+    EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, header_pixels, last_operator,
+    open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, window, xdotool,
 )
 from shots import Shot
 
-#: Seconds for Ctrl+Z or Ctrl+Shift+Z to be handled (a memfile undo step reloads the file's data).
-UNDO = 0.6
 
 def keyed_cube(context: bpy.types.Context) -> None:
     """The issue's scene: a cube keyed at frames 1, 25 and 49 in a 24 fps scene, keys selected."""
@@ -66,8 +64,7 @@ def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[
         raise RuntimeError(f"{label}: keys at {key_frames()}, expected {expected}")
     for keys, frames in (("ctrl+z", before), ("ctrl+shift+z", expected)) if undo else ():
         xdotool("key", keys)
-        yield UNDO
-        if not same_frames(key_frames(), frames):
+        if not (yield from settled(lambda: same_frames(key_frames(), frames))):
             raise RuntimeError(f"{label}, then {keys}: keys at {key_frames()}, expected {frames}")
     print(f"keyrig-gui: {label}: {fps_from:g} → {fps_to:g} fps, keys at {[round(f, 3) for f in expected]}"
           + (", undone and redone" if undo else ""))
@@ -130,7 +127,7 @@ def frame_rate_trial(out: Path) -> Iterator[float]:
         yield EVENTS
         # Blender opens a menu at the entry chosen last: Home goes to the first one.
         xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
-        yield UNDO
+        yield from settled(lambda: not same_frames(key_frames(), frames))  # checked_conversion says what ran
         frames = yield from checked_conversion(f"Key menu entry {name!r}", rates[name]["fps_from"],
                                                rates[name]["fps_to"], frames)
     capture(out / "frame-rate-trial.png")
@@ -173,7 +170,7 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
                               ("after Ctrl+Shift+Z", "ctrl+shift+z", 24.0)):
         if keys:
             xdotool("key", keys)
-            yield UNDO
+            yield from settled(lambda: abs(scene_rate() - rate) < 1e-9)  # checked below, with the field
         shown = yield from copied_under(*field, "ctrl+c")
         if shown != f"{rate:.1f}" or abs(scene_rate() - rate) > 1e-9:
             raise RuntimeError(f"{label} the scene runs at {scene_rate():g} fps and From shows {shown!r}")
@@ -260,15 +257,14 @@ def shortcuts_trial(out: Path) -> Iterator[float]:
         xdotool("key", keys)
         yield EVENTS
         xdotool("key", "--delay", 50, "Home", *["Down"] * index, "Return")
-        yield UNDO
+        yield from settled(lambda: (key_frames(), handles()) != before)  # checked below, with what ran
         ran = last_operator()
         if not check(ran) or (key_frames(), handles()) == before:
             raise RuntimeError(f"{keys} then entry {index} ran {ran.bl_idname}, changing "
                                f"{'nothing' if (key_frames(), handles()) == before else 'the keys'}")
         label = ran.bl_label
         xdotool("key", "ctrl+z")
-        yield UNDO
-        if (key_frames(), handles()) != before:
+        if not (yield from settled(lambda: (key_frames(), handles()) == before)):
             raise RuntimeError(f"Ctrl+Z after {keys} did not bring the keys back")
         print(f"keyrig-gui: {keys}: {label} from the menu, undone")
 
@@ -309,15 +305,27 @@ def undone_and_redone(label: str, before: tuple, after: tuple) -> Iterator[float
     """Ctrl+Z gives ``before`` back, Ctrl+Shift+Z ``after``."""
     for keys, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
         xdotool("key", keys)
-        yield UNDO
-        if suzanne_state() != expected:
+        if not (yield from settled(lambda: suzanne_state() == expected)):
             raise RuntimeError(f"{label}, then {keys}: {suzanne_state()}, expected {expected}")
+
+
+def one_more_point(x: int, y: int) -> Iterator[float]:
+    """In the Set Resolution dialog, which opens with the mouse (at x, y) over its last Resolution
+    field: Ctrl+Wheel adds a point on that axis, then Return over the row's label confirms."""
+    yield 0.5
+    xdotool("keydown", "ctrl", "click", 4, "keyup", "ctrl")
+    yield EVENTS
+    # The label sits about seven panel headers left of that field, at any UI scale.
+    xdotool("mousemove", x - 7 * header_pixels(), y)
+    yield EVENTS
+    xdotool("key", "Return")
 
 
 def ffd_trial(out: Path) -> Iterator[float]:
     """F3 finds Add FFD, which goes before the Subdivision; Tab into the cage and G moves the mesh;
-    each FFD button then runs and undoes, and Apply, Bake and Remove leave Suzanne active with the
-    Properties editor where it was."""
+    the Vertex Group menu masks it; each FFD button (Set Resolution… through its dialog) then runs,
+    undoes and redoes, and Apply, Bake and Remove leave Suzanne active with the Properties editor
+    where it was."""
     editor = "VIEW_3D"
     yield from open_shot(Shot("ffd-trial", editor, subdivided_suzanne), maximized=False)
     properties = next(area for area in window().screen.areas if area.type == "PROPERTIES").spaces.active
@@ -335,7 +343,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     xdotool("type", "--delay", 40, "add ffd")
     yield 1.0
     xdotool("key", "Return")
-    yield 1.5
+    yield from settled(lambda: suzanne_state()[0] != rest[0])  # checked below, with what ran
     added = suzanne_state()
     if last_operator().bl_idname != "KEYRIG_OT_ffd_add" or added[0] != ("KeyRig FFD", "Subdivision"):
         raise RuntimeError(f"F3 \"add ffd\" ran {last_operator().bl_idname}, leaving the modifiers {added[0]}")
@@ -353,7 +361,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     xdotool("click", 1)
     yield EVENTS
     xdotool("key", "Tab")
-    yield 1.0
+    yield from settled(lambda: bpy.data.objects["Suzanne FFD Cage"].mode == "OBJECT")
     moved = suzanne_state()
     if moved[3] == added[3] or moved[4] == added[4]:
         raise RuntimeError(f"grabbing the cage's points moved the cage {moved[3] != added[3]}, the mesh "
@@ -374,7 +382,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     xdotool("type", "--delay", 40, "Left")
     yield EVENTS
     xdotool("key", "Return")
-    yield 1.0
+    yield from settled(lambda: suzanne_state()[5] != moved[5])  # checked below, with what ran
     masked = suzanne_state()
     if masked[5] != "Left" or masked[4] == moved[4] or last_operator().bl_idname != "KEYRIG_OT_ffd_vertex_group":
         raise RuntimeError(f"choosing 'Left' in the Vertex Group menu ran {last_operator().bl_idname}, giving "
@@ -383,27 +391,34 @@ def ffd_trial(out: Path) -> Iterator[float]:
     print(f"keyrig-gui: the Vertex Group menu masked the FFD by 'Left' (middle {moved[4]} → {masked[4]}); "
           "undone and redone")
     buttons = {}
-    for x, wanted in zip(columns(editor, "UI"), (("ffd_reset(", "ffd_apply("), ("ffd_remove(", "ffd_bake"))):
+    # Set Resolution… spans the box, below the two-column rows.
+    for x, wanted in zip(columns(editor, "UI"), (("ffd_reset(", "ffd_apply(", "ffd_set_resolution("),
+                                                 ("ffd_remove(", "ffd_bake"))):
         found = yield from find_buttons(editor, "UI", lambda command: command.startswith(tuple(
-            f"bpy.ops.keyrig.{name}" for name in wanted)), 2, x=x)
+            f"bpy.ops.keyrig.{name}" for name in wanted)), len(wanted), x=x)
         buttons.update({command.split("(")[0].removeprefix("bpy.ops.keyrig."): place for command, place in found.items()})
-    for name in ("ffd_reset", "ffd_bake_shape_key", "ffd_apply", "ffd_remove"):
+    for name in ("ffd_reset", "ffd_set_resolution", "ffd_bake_shape_key", "ffd_apply", "ffd_remove"):
         before = suzanne_state()
         yield from click(*buttons[name])
-        yield 1.0
+        if name == "ffd_set_resolution":
+            yield from one_more_point(*buttons[name])
+        yield from settled(lambda: suzanne_state() != before)  # checked below, with what ran
         after = suzanne_state()
         monkey = bpy.data.objects["Suzanne"]
         if after == before or last_operator().bl_idname != f"KEYRIG_OT_{name}":
             raise RuntimeError(f"the {name} button ran {last_operator().bl_idname}, changing {after != before}")
-        if name != "ffd_reset" and (bpy.context.view_layer.objects.active != monkey or not monkey.select_get()
+        keeps_the_ffd = name in ("ffd_reset", "ffd_set_resolution")
+        if not keeps_the_ffd and (bpy.context.view_layer.objects.active != monkey or not monkey.select_get()
                                     or properties.context != "MODIFIER"):
             raise RuntimeError(f"after {name} the active object is {bpy.context.view_layer.objects.active} and "
                                f"the Properties editor shows {properties.context}")
         yield from undone_and_redone(f"the {name} button", before, after)
-        if name != "ffd_reset":
+        if not keeps_the_ffd:
             xdotool("key", "ctrl+z")  # the FFD back for the next button
-            yield UNDO
-        print(f"keyrig-gui: {name}: ran from its button, undone and redone")
+            if not (yield from settled(lambda: suzanne_state() == before)):
+                raise RuntimeError(f"Ctrl+Z after {name} did not bring the FFD back")
+        print(f"keyrig-gui: {name}: ran from its button{' and dialog' if name == 'ffd_set_resolution' else ''}, "
+              "undone and redone")
     capture(out / "ffd-trial.png")
 
 
