@@ -205,6 +205,17 @@ def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = Non
     raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
 
 
+def find_in_row(editor: str, kind: str, wanted, y: int, key: str = COMMAND_KEY) -> Iterator[float]:
+    """Probe the region across at ``y`` from its left for the button whose copy (as find_buttons)
+    ``wanted`` accepts: its (x, y)."""
+    left, _, right, _ = screen_box(region_of(editor, kind))
+    for wait in (PROBE_WAIT, 2 * PROBE_WAIT):
+        for x in range(left + PROBE_STEP // 2, right, PROBE_STEP):
+            if wanted((yield from copied_under(x, y, key, wait))):
+                return x, y
+    raise RuntimeError(f"no button found across the {editor}'s {kind} at y {y}")
+
+
 def settled(check: Callable[[], bool]) -> Iterator[float]:
     """Wait until ``check()`` holds, as it does once Blender has handled the keys just sent:
     whether it did within SETTLE_TIMEOUT."""

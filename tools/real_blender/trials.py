@@ -13,8 +13,8 @@ import bpy
 import numpy as np
 
 from driving import (
-    EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, header_pixels, last_operator,
-    open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, window, xdotool,
+    EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, find_in_row, header_pixels,
+    last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, window, xdotool,
 )
 from shots import Shot
 
@@ -147,6 +147,13 @@ def scene_rate() -> float:
     return scene_rate(bpy.context.scene)
 
 
+def from_state() -> tuple[float, bool]:
+    """The Retime panel's From and whether it follows the scene (looked up afresh: undo replaces
+    the data)."""
+    settings = bpy.context.scene.keyrig_retime
+    return settings.fps_from, settings.fps_from_scene
+
+
 def from_field(editor: str) -> Iterator[float]:
     """Where the Frame Rate box's From field is, found by the value it shows (the scene's rate)."""
     shown = f"{scene_rate():.1f}"
@@ -157,7 +164,8 @@ def from_field(editor: str) -> Iterator[float]:
 
 def retime_panel_trial(out: Path) -> Iterator[float]:
     """From follows the scene's rate (30 after a mocap import, 24 after a Whole Scene conversion,
-    30 again after Ctrl+Z); + on a frame that has a pin adds none, and a new pin keeps the order."""
+    30 again after Ctrl+Z); a rate typed into it is undone on its own; + on a frame that has a pin
+    adds none, and a new pin keeps the order."""
     editor = "DOPESHEET_EDITOR"
     yield from open_shot(Shot("retime-panel-trial", editor, keyed_cube_at_30))
     field = yield from from_field(editor)
@@ -175,6 +183,26 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
         if shown != f"{rate:.1f}" or abs(scene_rate() - rate) > 1e-9:
             raise RuntimeError(f"{label} the scene runs at {scene_rate():g} fps and From shows {shown!r}")
         print(f"keyrig-gui: {label} the scene and the From field are at {rate:g} fps")
+    # Scene Rate off, 25 typed into From: Ctrl+Z takes back the typing alone, then the toggle.
+    toggle = yield from find_in_row(editor, "UI", lambda path: path == "keyrig_retime.fps_from_scene", field[1],
+                                    key="ctrl+shift+c")
+    yield from click(*toggle)
+    if not (yield from settled(lambda: from_state() == (24.0, False))):
+        raise RuntimeError(f"Scene Rate clicked off: From and following {from_state()}")
+    xdotool("mousemove", *field)
+    yield EVENTS
+    xdotool("click", "--repeat", 2, "--delay", 80, 1)
+    yield EVENTS
+    xdotool("key", "ctrl+a", "type", "25")
+    xdotool("key", "Return")
+    if not (yield from settled(lambda: from_state() == (25.0, False))):
+        raise RuntimeError(f"typing 25 into From left From and following at {from_state()}")
+    for expected in ((24.0, False), (24.0, True)):
+        xdotool("key", "ctrl+z")
+        if not (yield from settled(lambda: from_state() == expected)) or scene_rate() != 24.0:
+            raise RuntimeError(f"Ctrl+Z after typing into From: From and following {from_state()}, expected "
+                               f"{expected}; the scene at {scene_rate():g} fps")
+    print("keyrig-gui: Scene Rate off, 25 typed into From; Ctrl+Z undid the typing, then the toggle")
     # + three times on frame 1, then once on frame 20: the pins box scrolled into view first.
     left, top, right, bottom = screen_box(region_of(editor, "UI"))
     xdotool("mousemove", (left + right) // 2, (top + bottom) // 2, "click", "--repeat", 12, "--delay", 30, 5)
