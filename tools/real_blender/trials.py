@@ -154,6 +154,10 @@ def from_state() -> tuple[float, bool]:
     return settings.fps_from, settings.fps_from_scene
 
 
+def pin_frames() -> list[float]:
+    return [pin.old for pin in bpy.context.scene.keyrig_retime.pins]
+
+
 def from_field(editor: str) -> Iterator[float]:
     """Where the Frame Rate box's From field is, found by the value it shows (the scene's rate)."""
     shown = f"{scene_rate():.1f}"
@@ -211,15 +215,17 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
     found = yield from find_buttons(editor, "UI", lambda command: "keyrig.retime_pin_add(" in command, 1,
                                     x=right - 54)
     plus = next(iter(found.values()))
-    pins = bpy.context.scene.keyrig_retime.pins
     for frame, presses, expected in ((1, 3, [1.0]), (20, 1, [1.0, 20.0])):
         bpy.context.scene.frame_set(frame)
         for _ in range(presses):
             yield from click(*plus)
-        olds = [pin.old for pin in bpy.context.scene.keyrig_retime.pins]
-        if olds != expected:
-            raise RuntimeError(f"+ pressed {presses}× on frame {frame} left pins at {olds}, not {expected}")
-    print(f"keyrig-gui: + three times on frame 1, once on 20: pins at {[(pin.old, pin.new) for pin in pins]}")
+        if pin_frames() != expected:
+            raise RuntimeError(f"+ pressed {presses}× on frame {frame} left pins at {pin_frames()}, not {expected}")
+    for keys, expected in (("ctrl+z", [1.0]), ("ctrl+shift+z", [1.0, 20.0])):
+        xdotool("key", keys)
+        if not (yield from settled(lambda: pin_frames() == expected)):
+            raise RuntimeError(f"{keys} after the last +: pins at {pin_frames()}, not {expected}")
+    print(f"keyrig-gui: + three times on frame 1, once on 20: pins at {pin_frames()}, undone and redone")
     capture(out / "retime-panel-trial.png")
 
 
@@ -267,7 +273,7 @@ def tooltips_trial(out: Path) -> Iterator[float]:
 
 def shortcuts_trial(out: Path) -> Iterator[float]:
     """Shift+Ctrl+T and Shift+Ctrl+R over the Graph Editor open KeyRig's menus; an entry chosen
-    with the keys runs, and Ctrl+Z undoes it."""
+    with the keys runs, Ctrl+Z undoes it and Ctrl+Shift+Z redoes it."""
     from bl_ext.user_default.keyrig import interpolate
 
     editor = "GRAPH_EDITOR"
@@ -290,11 +296,12 @@ def shortcuts_trial(out: Path) -> Iterator[float]:
         if not check(ran) or (key_frames(), handles()) == before:
             raise RuntimeError(f"{keys} then entry {index} ran {ran.bl_idname}, changing "
                                f"{'nothing' if (key_frames(), handles()) == before else 'the keys'}")
-        label = ran.bl_label
-        xdotool("key", "ctrl+z")
-        if not (yield from settled(lambda: (key_frames(), handles()) == before)):
-            raise RuntimeError(f"Ctrl+Z after {keys} did not bring the keys back")
-        print(f"keyrig-gui: {keys}: {label} from the menu, undone")
+        label, after = ran.bl_label, (key_frames(), handles())
+        for undo, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
+            xdotool("key", undo)
+            if not (yield from settled(lambda: (key_frames(), handles()) == expected)):
+                raise RuntimeError(f"{undo} after {keys} left the keys at {key_frames()}, handles {handles()}")
+        print(f"keyrig-gui: {keys}: {label} from the menu, undone and redone")
 
 
 def handles() -> list[float]:
