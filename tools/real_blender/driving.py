@@ -241,6 +241,17 @@ def click(x: int, y: int) -> Iterator[float]:
     yield EVENTS
 
 
+def type_into(x: int, y: int, text: str) -> Iterator[float]:
+    """Type ``text`` into the number field at (x, y) as a user does: double-click it, select all,
+    type, Return."""
+    xdotool("mousemove", x, y)
+    yield EVENTS
+    xdotool("click", "--repeat", 2, "--delay", 80, 1)
+    yield EVENTS
+    xdotool("key", "ctrl+a", "type", text)
+    xdotool("key", "Return")
+
+
 def last_operator() -> bpy.types.Operator:
     return bpy.context.window_manager.operators[-1]
 

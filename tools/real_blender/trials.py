@@ -14,7 +14,8 @@ import numpy as np
 
 from driving import (
     EVENTS, capture, click, columns, copied_under, editor_area, find_buttons, find_in_row, header_pixels,
-    last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, window, xdotool,
+    last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, type_into, window,
+    xdotool,
 )
 from shots import Shot
 
@@ -97,16 +98,9 @@ def frame_rate_trial(out: Path) -> Iterator[float]:
     found = yield from find_buttons(editor, "HUD", lambda value: value == shown_to, 1, key="ctrl+c")
     field = next(iter(found.values()))
     before = list(frames)
-    xdotool("mousemove", *field)
-    yield EVENTS
-    xdotool("click", "--repeat", 2, "--delay", 80, 1)
-    yield EVENTS
-    xdotool("key", "ctrl+a", "type", "29.97")
-    xdotool("key", "Return")
-    yield 1.5
-    edited = last_operator().properties
-    if abs(edited.fps_to - 29.97) > 1e-4:
-        raise RuntimeError(f"the redo panel's To reads {edited.fps_to} after typing 29.97")
+    yield from type_into(*field, "29.97")
+    if not (yield from settled(lambda: abs(last_operator().properties.fps_to - 29.97) < 1e-4)):
+        raise RuntimeError(f"the redo panel's To reads {last_operator().properties.fps_to} after typing 29.97")
     frames = key_frames()
     print(f"keyrig-gui: redo panel: To edited to 29.97, keys at {[round(f, 3) for f in frames]}")
     if same_frames(frames, before):
@@ -193,12 +187,7 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
     yield from click(*toggle)
     if not (yield from settled(lambda: from_state() == (24.0, False))):
         raise RuntimeError(f"Scene Rate clicked off: From and following {from_state()}")
-    xdotool("mousemove", *field)
-    yield EVENTS
-    xdotool("click", "--repeat", 2, "--delay", 80, 1)
-    yield EVENTS
-    xdotool("key", "ctrl+a", "type", "25")
-    xdotool("key", "Return")
+    yield from type_into(*field, "25")
     if not (yield from settled(lambda: from_state() == (25.0, False))):
         raise RuntimeError(f"typing 25 into From left From and following at {from_state()}")
     for expected in ((24.0, False), (24.0, True)):
