@@ -17,7 +17,7 @@ from driving import (
     last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, type_into, window,
     xdotool,
 )
-from shots import Shot
+from shots import Shot, suzanne
 
 
 def keyed_cube(context: bpy.types.Context) -> None:
@@ -333,16 +333,66 @@ def undone_and_redone(label: str, before: tuple, after: tuple) -> Iterator[float
             raise RuntimeError(f"{label}, then {keys}: {suzanne_state()}, expected {expected}")
 
 
-def one_more_point(x: int, y: int) -> Iterator[float]:
-    """In the Set Resolution dialog, which opens with the mouse (at x, y) over its last Resolution
-    field: Ctrl+Wheel adds a point on that axis, then Return over the row's label confirms."""
-    yield 0.5
-    xdotool("keydown", "ctrl", "click", 4, "keyup", "ctrl")
-    yield EVENTS
-    # The label sits about seven panel headers left of that field, at any UI scale.
+def confirm_dialog(x: int, y: int) -> Iterator[float]:
+    """Confirm a dialog that opened with the mouse at (x, y), over its first row's field: Return
+    over that row's label (about seven panel headers to the left, at any UI scale), where it
+    starts no text editing."""
     xdotool("mousemove", x - 7 * header_pixels(), y)
     yield EVENTS
     xdotool("key", "Return")
+
+
+def one_more_point(x: int, y: int) -> Iterator[float]:
+    """In the Set Resolution dialog, which opens with the mouse (at x, y) over its last Resolution
+    field: Ctrl+Wheel adds a point on that axis, then the dialog is confirmed."""
+    yield 0.5
+    xdotool("keydown", "ctrl", "click", 4, "keyup", "ctrl")
+    yield EVENTS
+    yield from confirm_dialog(x, y)
+
+
+#: The user preset the presets trial saves and removes.
+TRIAL_PRESET = "Trial Squash"
+
+
+def presets_trial(out: Path) -> Iterator[float]:
+    """The FFD panel's + saves its settings as a user preset through the "Save FFD Preset" dialog
+    (a name typed, then confirmed), and − removes it after a confirmation that names it; each
+    dialog captured (preset-save-dialog.png, preset-remove-dialog.png)."""
+    from bl_ext.user_default.keyrig import preset_library
+
+    editor = "VIEW_3D"
+    yield from open_shot(Shot("presets-trial", editor, suzanne), maximized=False)
+    # + and − sit at the right of the panel's header, left of the tabs: + about 3¼ headers in.
+    right = screen_box(region_of(editor, "UI"))[2]
+    found = yield from find_buttons(editor, "UI", lambda command: 'preset_add(family="ffd")' in command, 1,
+                                    x=right - round(3.25 * header_pixels()))
+    x, y = next(iter(found.values()))
+    yield from click(x, y)
+    yield 0.5
+    capture(out / "preset-save-dialog.png")
+    # The dialog opens with the mouse over its first field, Name: a click edits it.
+    xdotool("click", 1)
+    yield EVENTS
+    xdotool("type", "--delay", 30, TRIAL_PRESET)
+    xdotool("key", "Return")
+    yield EVENTS
+    yield from confirm_dialog(x, y)
+    if not (yield from settled(lambda: TRIAL_PRESET in preset_library.names("ffd"))):
+        raise RuntimeError(f"the Save FFD Preset dialog saved no {TRIAL_PRESET!r}: {preset_library.names('ffd')}")
+    saved = preset_library.library("ffd").find(TRIAL_PRESET)
+    if saved.shipped:
+        raise RuntimeError(f"{TRIAL_PRESET!r} was saved among the shipped presets")
+    remove = yield from find_in_row(editor, "UI", lambda command: f'preset_remove(family="ffd", name="{TRIAL_PRESET}")'
+                                    in command, y)
+    yield from click(*remove)
+    yield 0.5
+    capture(out / "preset-remove-dialog.png")
+    xdotool("key", "Return")
+    if not (yield from settled(lambda: TRIAL_PRESET not in preset_library.names("ffd"))):
+        raise RuntimeError(f"confirming the removal left {TRIAL_PRESET!r} among {preset_library.names('ffd')}")
+    print(f"keyrig-gui: + saved the FFD settings as {TRIAL_PRESET!r} through its dialog; − removed it after "
+          "its confirmation (preset-*-dialog.png)")
 
 
 def ffd_trial(out: Path) -> Iterator[float]:
@@ -446,4 +496,4 @@ def ffd_trial(out: Path) -> Iterator[float]:
     capture(out / "ffd-trial.png")
 
 
-TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, ffd_trial)
+TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, presets_trial, ffd_trial)
