@@ -330,6 +330,16 @@ def vertex_group(modifier: bpy.types.Modifier) -> str:
     return node_inputs.attribute(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK])
 
 
+def mask_label(modifier: bpy.types.Modifier) -> str:
+    """What the FFD's Mask is, for the panel: its vertex group, else "All Vertices", with the
+    Mask's value when Blender's modifier panel has set it other than 1."""
+    group = vertex_group(modifier)
+    if group:
+        return group
+    value = node_inputs.value(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK])
+    return "All Vertices" if value == 1.0 else f"All Vertices × {value:.2f}"
+
+
 def set_vertex_group(modifier: bpy.types.Modifier, name: str) -> None:
     """Make the FFD's Mask read the vertex group `name`, or its value (1 unless changed) when ""."""
     node_inputs.use_attribute(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK], name)

@@ -101,8 +101,7 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     split = row.split(factor=0.4, align=True)
     split.alignment = "RIGHT"
     split.label(text="Vertex Group")
-    split.menu(KEYRIG_MT_ffd_vertex_group.bl_idname, text=ffd_rig.vertex_group(modifier) or "All Vertices",
-               icon="GROUP_VERTEX")
+    split.menu(KEYRIG_MT_ffd_vertex_group.bl_idname, text=ffd_rig.mask_label(modifier), icon="GROUP_VERTEX")
     decorator = row.row()  # where the other rows have their keyframe decorator
     decorator.ui_units_x = 1.0
     decorator.label(icon="BLANK1")

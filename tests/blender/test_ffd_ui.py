@@ -166,6 +166,9 @@ def test_the_panel_shows_the_ffds_mask_as_one_vertex_group_field_as_the_redo_pan
     assert vertex_group_menu(keyrig) == [("All Vertices", "Blob", ""), ("Front", "Blob", "Front")]
     run("ffd_vertex_group", target="Blob", vertex_group="")
     assert draw_panel(keyrig).calls["menu_text"] == ["All Vertices"]
+    # A Mask value set in Blender's modifier panel is shown, not hidden behind "All Vertices".
+    keyrig.node_inputs.set_value(modifier_of(obj), mask, 0.5)
+    assert draw_panel(keyrig).calls["menu_text"] == ["All Vertices × 0.50"]
 
 
 def test_choosing_a_vertex_group_masks_the_deformation_and_all_vertices_clears_it(keyrig, scene, run) -> None:
