@@ -108,6 +108,19 @@ def _vertex_group() -> StringProperty:
                           description="Deform only by this vertex group's weights (empty: all vertices)")
 
 
+def _draw_vertex_group(layout: bpy.types.UILayout, operator: bpy.types.Operator,
+                       obj: bpy.types.Object | None) -> None:
+    """The operator's ``vertex_group``, searched among the groups of ``obj`` (a cage stands for
+    the object it deforms)."""
+    targets = [] if obj is None else ffd_rig.targets_of_cage(obj)
+    if targets:
+        obj = targets[0][0]
+    if obj is not None and obj.type == "MESH":
+        layout.prop_search(operator, "vertex_group", obj, "vertex_groups")
+    else:
+        layout.prop(operator, "vertex_group")
+
+
 PRESETS = preset_library.Family(
     "ffd", "FFD", settings="keyrig_ffd", keys=("resolution", "basis", "orientation", "padding", "outside"),
     # Presets saved before FFD sizes were control points hold divisions, degrees per axis.
@@ -314,13 +327,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         draw_resolution(layout, self, "resolution", "Resolution")
         for name in ("basis", "orientation", "padding", "strength", "outside"):
             layout.prop(self, name)
-        obj = context.active_object
-        if obj is not None and ffd_rig.targets_of_cage(obj):
-            obj = obj.parent  # the new cage is active: its groups are the target's
-        if obj is not None and obj.type == "MESH":
-            layout.prop_search(self, "vertex_group", obj, "vertex_groups")
-        else:
-            layout.prop(self, "vertex_group")
+        _draw_vertex_group(layout, self, context.active_object)  # the new cage is active
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         # A script's divisions are its explicit resolution, which the preset must not replace.
@@ -407,13 +414,7 @@ class KEYRIG_OT_ffd_vertex_group(_FFDOperator, bpy.types.Operator):
 
     def draw(self, context: bpy.types.Context) -> None:
         self.layout.use_property_split = True
-        obj = bpy.data.objects.get(self.target) or context.active_object
-        if obj is not None and ffd_rig.targets_of_cage(obj):
-            obj = ffd_rig.targets_of_cage(obj)[0][0]
-        if obj is not None and obj.type == "MESH":
-            self.layout.prop_search(self, "vertex_group", obj, "vertex_groups")
-        else:
-            self.layout.prop(self, "vertex_group")
+        _draw_vertex_group(self.layout, self, bpy.data.objects.get(self.target) or context.active_object)
 
     def run(self, context: bpy.types.Context) -> str:
         work = rigs(context, self.target)
