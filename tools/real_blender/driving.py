@@ -194,26 +194,34 @@ def find_buttons(editor: str, kind: str, wanted, count: int, x: int | None = Non
     value) ``wanted`` accepts: {copy: (x, y)} in the order they are drawn."""
     left, top, right, bottom = screen_box(region_of(editor, kind))
     x = (left + right) // 2 if x is None else x
-    for wait in (PROBE_WAIT, 2 * PROBE_WAIT):
-        found: dict[str, tuple[int, int]] = {}
-        for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP):
-            command = yield from copied_under(x, y, key, wait)
-            if wanted(command) and command not in found:
-                found[command] = (x, y)
-                if len(found) == count:
-                    return found
-    raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
+    found = yield from _probe([(x, y) for y in range(top + PROBE_STEP // 2, bottom, PROBE_STEP)], wanted, count, key)
+    if len(found) < count:
+        raise RuntimeError(f"found {len(found)} of {count} buttons in the {editor}'s {kind}: {list(found)}")
+    return found
 
 
 def find_in_row(editor: str, kind: str, wanted, y: int, key: str = COMMAND_KEY) -> Iterator[float]:
     """Probe the region across at ``y`` from its left for the button whose copy (as find_buttons)
     ``wanted`` accepts: its (x, y)."""
     left, _, right, _ = screen_box(region_of(editor, kind))
+    found = yield from _probe([(x, y) for x in range(left + PROBE_STEP // 2, right, PROBE_STEP)], wanted, 1, key)
+    if not found:
+        raise RuntimeError(f"no button found across the {editor}'s {kind} at y {y}")
+    return next(iter(found.values()))
+
+
+def _probe(places: list[tuple[int, int]], wanted, count: int, key: str) -> Iterator[float]:
+    """The first ``count`` different copies ``wanted`` accepts at ``places``, in order: {copy: (x, y)};
+    probed again at twice the wait if fewer are found, and then as many as there are."""
     for wait in (PROBE_WAIT, 2 * PROBE_WAIT):
-        for x in range(left + PROBE_STEP // 2, right, PROBE_STEP):
-            if wanted((yield from copied_under(x, y, key, wait))):
-                return x, y
-    raise RuntimeError(f"no button found across the {editor}'s {kind} at y {y}")
+        found: dict[str, tuple[int, int]] = {}
+        for place in places:
+            copy = yield from copied_under(*place, key, wait)
+            if wanted(copy) and copy not in found:
+                found[copy] = place
+                if len(found) == count:
+                    return found
+    return found
 
 
 def settled(check: Callable[[], bool]) -> Iterator[float]:

@@ -6,7 +6,8 @@ Blender's data (keys, operators, settings), with Ctrl+Z and Ctrl+Shift+Z after e
 from __future__ import annotations
 
 import subprocess
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from operator import eq
 from pathlib import Path
 
 import bpy
@@ -47,6 +48,15 @@ def same_frames(frames: list[float], expected: list[float]) -> bool:
     return len(frames) == len(expected) and all(abs(a - b) < 1e-4 for a, b in zip(frames, expected))
 
 
+def undone_and_redone(label: str, state: Callable[[], object], before: object, after: object,
+                      same: Callable[[object, object], bool] = eq) -> Iterator[float]:
+    """Ctrl+Z gives ``before`` back, Ctrl+Shift+Z ``after``: ``state()`` as ``same`` compares."""
+    for keys, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
+        xdotool("key", keys)
+        if not (yield from settled(lambda: same(state(), expected))):
+            raise RuntimeError(f"{label}, then {keys}: {state()}, expected {expected}")
+
+
 def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[float],
                        undo: bool = True) -> Iterator[float]:
     """After a click that should convert fps_from → fps_to: the operator that ran, the keys, then
@@ -63,10 +73,8 @@ def checked_conversion(label: str, fps_from: float, fps_to: float, before: list[
     expected = [start + (frame - start) * factor for frame in before]
     if not same_frames(key_frames(), expected):
         raise RuntimeError(f"{label}: keys at {key_frames()}, expected {expected}")
-    for keys, frames in (("ctrl+z", before), ("ctrl+shift+z", expected)) if undo else ():
-        xdotool("key", keys)
-        if not (yield from settled(lambda: same_frames(key_frames(), frames))):
-            raise RuntimeError(f"{label}, then {keys}: keys at {key_frames()}, expected {frames}")
+    if undo:
+        yield from undone_and_redone(label, key_frames, before, expected, same_frames)
     print(f"keyrig-gui: {label}: {fps_from:g} → {fps_to:g} fps, keys at {[round(f, 3) for f in expected]}"
           + (", undone and redone" if undo else ""))
     return expected
@@ -210,10 +218,7 @@ def retime_panel_trial(out: Path) -> Iterator[float]:
             yield from click(*plus)
         if pin_frames() != expected:
             raise RuntimeError(f"+ pressed {presses}× on frame {frame} left pins at {pin_frames()}, not {expected}")
-    for keys, expected in (("ctrl+z", [1.0]), ("ctrl+shift+z", [1.0, 20.0])):
-        xdotool("key", keys)
-        if not (yield from settled(lambda: pin_frames() == expected)):
-            raise RuntimeError(f"{keys} after the last +: pins at {pin_frames()}, not {expected}")
+    yield from undone_and_redone("the last +", pin_frames, [1.0], [1.0, 20.0])
     print(f"keyrig-gui: + three times on frame 1, once on 20: pins at {pin_frames()}, undone and redone")
     capture(out / "retime-panel-trial.png")
 
@@ -285,11 +290,8 @@ def shortcuts_trial(out: Path) -> Iterator[float]:
         if not check(ran) or (key_frames(), handles()) == before:
             raise RuntimeError(f"{keys} then entry {index} ran {ran.bl_idname}, changing "
                                f"{'nothing' if (key_frames(), handles()) == before else 'the keys'}")
-        label, after = ran.bl_label, (key_frames(), handles())
-        for undo, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
-            xdotool("key", undo)
-            if not (yield from settled(lambda: (key_frames(), handles()) == expected)):
-                raise RuntimeError(f"{undo} after {keys} left the keys at {key_frames()}, handles {handles()}")
+        label = ran.bl_label
+        yield from undone_and_redone(keys, lambda: (key_frames(), handles()), before, (key_frames(), handles()))
         print(f"keyrig-gui: {keys}: {label} from the menu, undone and redone")
 
 
@@ -323,14 +325,6 @@ def suzanne_state() -> tuple:
     middle = tuple(round(sum(vertex.co[axis] for vertex in shown.vertices) / len(shown.vertices), 4) for axis in range(3))
     group = "" if "KeyRig FFD" not in monkey.modifiers else vertex_group(monkey.modifiers["KeyRig FFD"])
     return tuple(modifier.name for modifier in monkey.modifiers), shapes, cage is not None, points, middle, group
-
-
-def undone_and_redone(label: str, before: tuple, after: tuple) -> Iterator[float]:
-    """Ctrl+Z gives ``before`` back, Ctrl+Shift+Z ``after``."""
-    for keys, expected in (("ctrl+z", before), ("ctrl+shift+z", after)):
-        xdotool("key", keys)
-        if not (yield from settled(lambda: suzanne_state() == expected)):
-            raise RuntimeError(f"{label}, then {keys}: {suzanne_state()}, expected {expected}")
 
 
 def confirm_dialog(x: int, y: int) -> Iterator[float]:
@@ -421,7 +415,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     added = suzanne_state()
     if last_operator().bl_idname != "KEYRIG_OT_ffd_add" or added[0] != ("KeyRig FFD", "Subdivision"):
         raise RuntimeError(f"F3 \"add ffd\" ran {last_operator().bl_idname}, leaving the modifiers {added[0]}")
-    yield from undone_and_redone("Add FFD from F3", rest, added)
+    yield from undone_and_redone("Add FFD from F3", suzanne_state, rest, added)
     print("keyrig-gui: F3 found Add FFD; it went before the Subdivision; undone and redone")
     # Tab into the cage (the active object), select every point, G with the mouse, click, Tab out.
     xdotool("mousemove", *middle)
@@ -461,7 +455,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     if masked[5] != "Left" or masked[4] == moved[4] or last_operator().bl_idname != "KEYRIG_OT_ffd_vertex_group":
         raise RuntimeError(f"choosing 'Left' in the Vertex Group menu ran {last_operator().bl_idname}, giving "
                            f"{masked[5]!r}, the middle {masked[4]}")
-    yield from undone_and_redone("picking a vertex group", moved, masked)
+    yield from undone_and_redone("picking a vertex group", suzanne_state, moved, masked)
     print(f"keyrig-gui: the Vertex Group menu masked the FFD by 'Left' (middle {moved[4]} → {masked[4]}); "
           "undone and redone")
     buttons = {}
@@ -486,7 +480,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
                                     or properties.context != "MODIFIER"):
             raise RuntimeError(f"after {name} the active object is {bpy.context.view_layer.objects.active} and "
                                f"the Properties editor shows {properties.context}")
-        yield from undone_and_redone(f"the {name} button", before, after)
+        yield from undone_and_redone(f"the {name} button", suzanne_state, before, after)
         if not keeps_the_ffd:
             xdotool("key", "ctrl+z")  # the FFD back for the next button
             if not (yield from settled(lambda: suzanne_state() == before)):
