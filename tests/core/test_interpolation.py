@@ -16,6 +16,7 @@ import pytest
 
 from core import basis
 from core import interpolation as ip
+from core.interpolation import data, evaluation, planners
 
 #: Uneven frames; values with a peak (2), a dip (1.5), a hold (4, 4) and a fall.
 FRAMES = np.array([1.0, 4.0, 5.5, 11.0, 12.0, 20.0])
@@ -137,7 +138,7 @@ def assert_no_overlap(keys):
 
 def assert_unchanged(before, after, index_before, index_after):
     """The keys at those indices are bit-identical in every field."""
-    for name in ip._KEY_FIELDS:
+    for name in data._KEY_FIELDS:
         old = np.asarray(getattr(before, name))[index_before]
         new = np.asarray(getattr(after, name))[index_after]
         assert old.tobytes() == new.astype(old.dtype).tobytes(), f"{name} changed at {index_before}"
@@ -1157,7 +1158,7 @@ def assert_same_results(actual, expected):
     for new, old in zip(actual, expected):
         assert (new.changed_keys, new.added_keys) == (old.changed_keys, old.added_keys)
         assert new.notes == old.notes
-        for name in ip._KEY_FIELDS:
+        for name in data._KEY_FIELDS:
             a, b = getattr(new.keys, name), getattr(old.keys, name)
             assert a.dtype == b.dtype and np.array_equal(a, b), name
             assert a.tobytes() == b.tobytes(), name
@@ -1171,9 +1172,9 @@ MANY_CASES = MODE_CASES + [("NATURAL", ip.Options(natural_end="PERIODIC"))]
 def test_plan_many_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
     if stacking == "every-stack-size":
         # Stacks of any size, split into chunks: the results must not depend on how curves stack.
-        monkeypatch.setattr(ip, "_NATURAL_STACK_CURVES", 1)
-        monkeypatch.setattr(ip, "_LOCAL_STACK_KEYS", 40)
-        monkeypatch.setattr(ip, "_NATURAL_STACK_KEYS", 40)
+        monkeypatch.setattr(planners, "_NATURAL_STACK_CURVES", 1)
+        monkeypatch.setattr(planners, "_LOCAL_STACK_KEYS", 40)
+        monkeypatch.setattr(planners, "_NATURAL_STACK_KEYS", 40)
     for seed in (0, 1):
         curves = mixed_curves(seed)
         pristine = [keys.copy() for keys in curves]
@@ -1445,7 +1446,7 @@ def test_the_bezier_parameter_solve_matches_plain_bisection() -> None:
         middle = (low + high) / 2
         below = x_of(middle) < frames
         low, high = np.where(below, middle, low), np.where(below, high, middle)
-    solved = ip._solve_parameter(x0, x1, x2, x3, frames)
+    solved = evaluation._solve_parameter(x0, x1, x2, x3, frames)
     assert (np.abs(x_of(solved) - frames) <= 1e-12 * (np.abs(x0) + span)).all()
     flat = (np.abs(out) < 1e-12) | (np.abs(back) < 1e-12)
     np.testing.assert_allclose(solved[~flat], (low + high)[~flat] / 2, rtol=0, atol=1e-9)

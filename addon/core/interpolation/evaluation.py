@@ -1,0 +1,179 @@
+"""Blender's F-curve evaluation of what this package writes (`evaluate`, the tests' oracle), and
+the cubic Hermite evaluation the slopes are checked against."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import basis
+from .data import (
+    EASING_EASE_IN_OUT, EASING_EASE_OUT, INTERPOLATION_BEZIER, INTERPOLATION_CONSTANT,
+    INTERPOLATION_LINEAR, INTERPOLATION_SINE, KEY_SNAP, Keys, _checked, _curves, _finite,
+    _slope_array,
+)
+
+
+#: Solving x(u) = frame on a Bézier segment stops once every step moves u by less than this.
+_PARAMETER_TOLERANCE = 2e-13
+#: Safeguarded Newton steps at most: bisection alone reaches 2⁻⁴² ≈ 2e-13 in u by then.
+_SOLVE_STEPS = 42
+
+_M_HERMITE = np.array(basis.to_float(basis.M_HERMITE))
+
+
+def evaluate_hermite(
+    times: np.ndarray,
+    values: np.ndarray,
+    slopes_in: np.ndarray,
+    slopes_out: np.ndarray,
+    frames: np.ndarray,
+) -> np.ndarray:
+    """The piecewise cubic Hermite curve of one curve's keys (n,) at any array of frames, in closed
+    form: v = [u³ u² u 1]·M_H·[v_k, v_{k+1}, h_k·m_out_k, h_k·m_in_{k+1}] with u = (f − t_k)/h_k and
+    M_H = basis.M_HERMITE (as floats); constant extrapolation outside [t_0, t_{n−1}]."""
+    key_frames, numbers = _curves(times, values)
+    if key_frames.ndim != 1:
+        raise ValueError(f"times must be one curve (1-D), got shape {key_frames.shape}")
+    incoming = _slope_array(slopes_in, key_frames.shape, "slopes_in")
+    outgoing = _slope_array(slopes_out, key_frames.shape, "slopes_out")
+    samples = np.asarray(frames, dtype=float)
+    _finite(samples, "frames")
+    segment = _segment_of(key_frames, samples)
+    start = key_frames[segment]
+    duration = key_frames[segment + 1] - start
+    u = np.clip((samples - start) / duration, 0.0, 1.0)
+    powers = np.stack([u * u * u, u * u, u, np.ones_like(u)], axis=-1)
+    geometry = np.stack(
+        [
+            numbers[segment],
+            numbers[segment + 1],
+            duration * outgoing[segment],
+            duration * incoming[segment + 1],
+        ],
+        axis=-1,
+    )
+    return np.sum((powers @ _M_HERMITE) * geometry, axis=-1)
+
+
+def _segment_of(key_frames: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """The index k of the segment [t_k, t_{k+1}) holding each frame, clamped to the first/last."""
+    return np.clip(np.searchsorted(key_frames, frames, side="right") - 1, 0, len(key_frames) - 2)
+
+
+def _bernstein(
+    p0: np.ndarray, p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, u: np.ndarray
+) -> np.ndarray:
+    w = 1.0 - u
+    return w * w * w * p0 + 3.0 * w * w * u * p1 + 3.0 * w * u * u * p2 + u * u * u * p3
+
+
+def _solve_parameter(
+    x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, frames: np.ndarray
+) -> np.ndarray:
+    """u in [0, 1] with x(u) = frame, x the monotone cubic Bézier (x0, x1, x2, x3): Newton's
+    method from the linear guess, safeguarded by bisection (a step that leaves the bracket
+    [low, high] known to hold the root bisects it instead), until every step is below
+    _PARAMETER_TOLERANCE. Quadratic convergence takes ~5 steps where bisection takes 42."""
+    cubic = x3 - x0 + 3.0 * (x1 - x2)
+    square = 3.0 * (x0 - 2.0 * x1 + x2)
+    linear = 3.0 * (x1 - x0)
+    span = x3 - x0
+    u = np.clip((frames - x0) / np.where(span > 0, span, 1.0), 0.0, 1.0)
+    low, high = np.zeros(frames.shape), np.ones(frames.shape)
+    for _ in range(_SOLVE_STEPS):
+        value = ((cubic * u + square) * u + linear) * u + (x0 - frames)
+        below = value < 0
+        low = np.where(below, u, low)
+        high = np.where(below, high, u)
+        slope = (3.0 * cubic * u + 2.0 * square) * u + linear
+        newton = u - value / np.where(slope > 0, slope, 1.0)
+        # Closed bounds: a converged u sits on a bracket end, and must stay there.
+        inside = (slope > 0) & (newton >= low) & (newton <= high)
+        moved = np.where(inside, newton, 0.5 * (low + high))
+        done = np.abs(moved - u) <= _PARAMETER_TOLERANCE
+        u = moved
+        if done.all():
+            break
+    return u
+
+
+def _bezier_values(
+    start: np.ndarray,
+    leaving: np.ndarray,
+    arriving: np.ndarray,
+    stop: np.ndarray,
+    frames: np.ndarray,
+) -> np.ndarray:
+    """Values of 2-D cubic Bézier segments (start, leaving, arriving, stop), each (m, 2), at frames
+    (m,): solve x(u) = frame (x is monotone when handles don't overlap), then y(u)."""
+    # Blender's BKE_fcurve_correct_bezpart: handles whose x-lengths add up to more than the segment
+    # are scaled down together so x(u) stays monotone.
+    span = stop[:, 0] - start[:, 0]
+    out_length = np.abs(start[:, 0] - leaving[:, 0])
+    in_length = np.abs(stop[:, 0] - arriving[:, 0])
+    total = out_length + in_length
+    factor = np.where(total > span, span / np.where(total > 0, total, 1.0), 1.0)[:, None]
+    leaving = start + factor * (leaving - start)
+    arriving = stop + factor * (arriving - stop)
+    u = _solve_parameter(start[:, 0], leaving[:, 0], arriving[:, 0], stop[:, 0], frames)
+    return _bernstein(start[:, 1], leaving[:, 1], arriving[:, 1], stop[:, 1], u)
+
+
+def _sine_values(
+    begin: np.ndarray, change: np.ndarray, x: np.ndarray, easing: np.ndarray
+) -> np.ndarray:
+    """Penner's sine easing as Blender evaluates it; AUTO means EASE_IN for SINE."""
+    ease_in = begin + change * (1.0 - np.cos(0.5 * np.pi * x))
+    ease_out = begin + change * np.sin(0.5 * np.pi * x)
+    ease_in_out = begin - 0.5 * change * (np.cos(np.pi * x) - 1.0)
+    return np.select(
+        [easing == EASING_EASE_OUT, easing == EASING_EASE_IN_OUT], [ease_out, ease_in_out], ease_in
+    )
+
+
+#: The interpolations evaluate() computes; Blender's other easings (BACK, BOUNCE, ELASTIC, ...)
+#: it refuses.
+EVALUATED = (
+    INTERPOLATION_CONSTANT, INTERPOLATION_LINEAR, INTERPOLATION_BEZIER, INTERPOLATION_SINE
+)
+
+
+def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
+    """The F-curve's value at each frame (any shape), with Blender's semantics for what this module
+    writes: constant extrapolation outside the keys; a key's own value within KEY_SNAP of it; per
+    segment by its left key's interpolation: CONSTANT holds v_k, LINEAR, BEZIER as the 2-D cubic
+    Bézier (co_k, handle_right_k, handle_left_{k+1}, co_{k+1}) with x(u) = frame solved by
+    safeguarded Newton to ~2e-13 in u, SINE by Penner's formulas with the key's easing (AUTO = EASE_IN)."""
+    keys = _checked(keys)
+    samples = np.asarray(frames, dtype=float)
+    _finite(samples, "frames")
+    unsupported = ~np.isin(keys.interpolation[:-1], EVALUATED)
+    if unsupported.any():
+        index = int(np.flatnonzero(unsupported)[0])
+        raise ValueError(
+            f"keys: evaluate supports CONSTANT, LINEAR, BEZIER and SINE; key {index} (frame "
+            f"{float(keys.co[index, 0])!r}) has interpolation {int(keys.interpolation[index])}"
+        )
+    key_frames, numbers = keys.co[:, 0], keys.co[:, 1]
+    flat = samples.ravel()
+    segment = _segment_of(key_frames, flat)
+    begin, end = numbers[segment], numbers[segment + 1]
+    start = key_frames[segment]
+    x = np.clip((flat - start) / (key_frames[segment + 1] - start), 0.0, 1.0)
+    mode = keys.interpolation[segment]
+    result = np.where(mode == INTERPOLATION_LINEAR, begin + (end - begin) * x, begin)
+    sine = mode == INTERPOLATION_SINE
+    change = end - begin
+    result[sine] = _sine_values(begin[sine], change[sine], x[sine], keys.easing[segment[sine]])
+    bezier = np.flatnonzero(mode == INTERPOLATION_BEZIER)
+    k = segment[bezier]
+    result[bezier] = _bezier_values(
+        keys.co[k], keys.handle_right[k], keys.handle_left[k + 1], keys.co[k + 1], flat[bezier]
+    )
+    result = np.where(flat <= key_frames[0], numbers[0], result)
+    result = np.where(flat >= key_frames[-1], numbers[-1], result)
+    after = np.clip(np.searchsorted(key_frames, flat), 1, len(key_frames) - 1)
+    closer_before = np.abs(flat - key_frames[after - 1]) <= np.abs(key_frames[after] - flat)
+    nearest = np.where(closer_before, after - 1, after)
+    result = np.where(np.abs(flat - key_frames[nearest]) < KEY_SNAP, numbers[nearest], result)
+    return result.reshape(samples.shape)
