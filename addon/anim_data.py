@@ -14,6 +14,7 @@ import bpy
 import numpy as np
 
 from .core.interpolation import HANDLE_AUTO_CLAMPED, INTERPOLATION_BEZIER, Keys
+from .core.interpolation.batch import WholeCurves
 
 LAYERED_ACTIONS = "layers" in bpy.types.Action.bl_rna.properties
 
@@ -98,6 +99,8 @@ class CurveSet:
     skipped: dict[str, int] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     clocks: dict[int, tuple[float, float]] = field(default_factory=dict)
+    actions: set[bpy.types.Action] = field(default_factory=set)
+    """The actions the kept F-curves belong to (what tag_changed must tag once they change)."""
 
     def skip(self, reason: str) -> None:
         self.skipped[reason] = self.skipped.get(reason, 0) + 1
@@ -112,39 +115,53 @@ class CurveSet:
 
 
 def editable_curves(
-    candidates: list[bpy.types.FCurve], actions_users: dict | None = None, retiming: bool = False
+    candidates: list[bpy.types.FCurve],
+    actions_users: dict | None = None,
+    retiming: bool = False,
+    owners: list[bpy.types.ID] | None = None,
 ) -> CurveSet:
     """Filter ``candidates`` to the F-curves a key tool may change, counting the rest by reason:
     drivers, linked or library-overridden actions, locked curves or groups, and, unless
     ``retiming``, muted and hidden curves and discrete channels.  A retime changes when keys
     happen, never their values, so discrete (bool/int/enum), muted and hidden channels move with
-    everything else."""
+    everything else.  ``owners``: the candidates' ``id_data``, when the caller has them already."""
     result = CurveSet()
-    actions = {fcurve.id_data for fcurve in candidates if isinstance(fcurve.id_data, bpy.types.Action)}
+    if owners is None:
+        owners = [fcurve.id_data for fcurve in candidates]
+    actions = {owner for owner in owners if isinstance(owner, bpy.types.Action)}
     users = actions_users if actions_users is not None else action_users(actions)
+    editable = {action: action.library is None and action.is_editable for action in actions}
+    # The channels of one vector (location[0..2]) share a data path, and so a type.
+    discrete: dict[tuple[bpy.types.Action, str], bool] = {}
     seen: set[int] = set()
-    for fcurve in candidates:
+    for fcurve, action in zip(candidates, owners):
         # The same F-curve can be reached twice (two objects sharing one action): change it once.
-        if fcurve.as_pointer() in seen:
+        pointer = fcurve.as_pointer()
+        if pointer in seen:
             continue
-        seen.add(fcurve.as_pointer())
-        action = fcurve.id_data
-        if not isinstance(action, bpy.types.Action):
+        seen.add(pointer)
+        if action not in editable:
             result.skip("driver")
-        elif action.library is not None or not action.is_editable:
+        elif not editable[action]:
             result.skip("linked")
         elif fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
             result.skip("locked")
         elif retiming:
             result.fcurves.append(fcurve)
+            result.actions.add(action)
         elif fcurve.mute:
             result.skip("muted")
         elif fcurve.hide:
             result.skip("hidden")
-        elif is_discrete(fcurve, users.get(action, [])):
-            result.skip("discrete (bool/int/enum)")
         else:
-            result.fcurves.append(fcurve)
+            key = (action, fcurve.data_path)
+            if key not in discrete:
+                discrete[key] = is_discrete(fcurve, users.get(action, []))
+            if discrete[key]:
+                result.skip("discrete (bool/int/enum)")
+            else:
+                result.fcurves.append(fcurve)
+                result.actions.add(action)
     return result
 
 
@@ -209,14 +226,21 @@ def gather(
         if editor_curves is None:
             return None, False, "no animation editor here; use the Selected Objects scope"
         candidates = list(editor_curves)
-        users = action_users({f.id_data for f in candidates if isinstance(f.id_data, bpy.types.Action)})
-        curves = editable_curves(candidates, users, retiming)
-        for fcurve in curves.fcurves:
-            for animated in users.get(fcurve.id_data, []):
+        owners = [fcurve.id_data for fcurve in candidates]
+        users = action_users({owner for owner in owners if isinstance(owner, bpy.types.Action)})
+        curves = editable_curves(candidates, users, retiming, owners)
+        # An action being tweaked in the NLA plays through its strip's clock.
+        clocks = {}
+        for action in curves.actions:
+            for animated in users.get(action, []):
                 animation = getattr(animated, "animation_data", None)
-                if animation is not None and animation.use_tweak_mode and animation.action == fcurve.id_data:
-                    curves.clocks[fcurve.as_pointer()] = tweak_clock(animated)
+                if animation is not None and animation.use_tweak_mode and animation.action == action:
+                    clocks[action] = tweak_clock(animated)
                     break
+        if clocks:
+            for fcurve in curves.fcurves:
+                if fcurve.id_data in clocks:
+                    curves.clocks[fcurve.as_pointer()] = clocks[fcurve.id_data]
         return curves, False, ""
     if scope == "OBJECTS":
         objects = list(context.selected_objects)
@@ -296,6 +320,60 @@ def write_keys(fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bo
         points.foreach_set("select_control_point", keys.select)
     if changed("co"):
         fcurve.update()
+
+
+def read_co(fcurves: list[bpy.types.FCurve]) -> tuple[np.ndarray, np.ndarray]:
+    """The keys of ``fcurves`` laid end to end: ``(co, offsets)``, co (N, 2) float64 and curve c
+    at rows ``offsets[c]:offsets[c + 1]``; one ``foreach_get`` per curve."""
+    collections = [fcurve.keyframe_points for fcurve in fcurves]
+    offsets = np.zeros(len(collections) + 1, dtype=np.int64)
+    np.cumsum([len(points) for points in collections], out=offsets[1:])
+    buffer = np.empty(2 * int(offsets[-1]), dtype=np.float32)
+    bounds = offsets.tolist()
+    for points, start, end in zip(collections, bounds, bounds[1:]):
+        points.foreach_get("co", buffer[2 * start:2 * end])
+    return buffer.reshape(-1, 2).astype(np.float64), offsets
+
+
+def read_selection(fcurves: list[bpy.types.FCurve], offsets: np.ndarray) -> np.ndarray:
+    """Every key's ``select_control_point``, laid end to end as read_co lays out the keys."""
+    select = np.empty(int(offsets[-1]), dtype=bool)
+    bounds = offsets.tolist()
+    for fcurve, start, end in zip(fcurves, bounds, bounds[1:]):
+        fcurve.keyframe_points.foreach_get("select_control_point", select[start:end])
+    return select
+
+
+def _set_where_changed(collections: list, bounds: list[int], names: tuple[str, ...], planned: np.ndarray) -> None:
+    """Make every key's enum attributes ``names`` ``planned`` (laid end to end), writing only the
+    curves whose keys differ.  The attributes are read in turn, and a curve found to differ in one
+    is written that one and the rest unread: reading an enum costs less than writing it, so this
+    is the cheapest way to learn what must be written."""
+    current = np.empty(len(planned), dtype=np.int32)
+    pending = list(range(len(collections)))
+    for position, name in enumerate(names):
+        for curve in pending:
+            collections[curve].foreach_get(name, current[bounds[curve]:bounds[curve + 1]])
+        differs = np.logical_or.reduceat(current != planned, bounds[:-1])
+        for curve in pending:
+            if differs[curve]:
+                for later in names[position:]:
+                    collections[curve].foreach_set(later, planned[bounds[curve]:bounds[curve + 1]])
+        pending = [curve for curve in pending if not differs[curve]]
+
+
+def write_whole(fcurves: list[bpy.types.FCurve], whole: WholeCurves) -> None:
+    """Write plan_whole's keys: every handle, and the handle types and interpolation of the curves
+    whose keys do not have them already; co, easing and the selection stay as they are."""
+    collections = [fcurve.keyframe_points for fcurve in fcurves]
+    bounds = whole.offsets.tolist()
+    for name in ("handle_left", "handle_right"):
+        handles = getattr(whole, name).astype(np.float32).ravel()
+        for points, start, end in zip(collections, bounds, bounds[1:]):
+            points.foreach_set(name, handles[2 * start:2 * end])
+    _set_where_changed(collections, bounds, ("interpolation",), whole.interpolation.astype(np.int32))
+    types = whole.handle_type.astype(np.int32)
+    _set_where_changed(collections, bounds, ("handle_left_type", "handle_right_type"), types)
 
 
 def tag_changed(actions: set[bpy.types.ID]) -> None:

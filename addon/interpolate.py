@@ -9,10 +9,12 @@ set of property definitions (``InterpolationProperties``), and so one preset fam
 from __future__ import annotations
 
 import bpy
+import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from . import anim_data, preset_library
 from .core import interpolation
+from .core.interpolation import batch
 
 MODES = (
     ("CATMULL_ROM", "Spline", "Catmull-Rom / cardinal spline: smooth through every key, "
@@ -251,51 +253,97 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
         # Plan every curve before writing any: one bad curve cancels the whole operation.
-        targets = []
+        eligible = []
+        moves_values = self.mode in _MOVES_KEY_VALUES
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
                 curves.skip("with modifiers (their keys are not what plays back)")
                 continue
-            if self.mode in _MOVES_KEY_VALUES and fcurve.data_path.endswith("rotation_quaternion"):
+            if moves_values and fcurve.data_path.endswith("rotation_quaternion"):
                 # Component by component, an approximating curve takes the keys off unit length.
                 curves.skip("with quaternion keys (B-spline would take them off unit length)")
                 continue
-            keys = anim_data.read_keys(fcurve)
-            if whole_curves:
-                keys.select[:] = True
-            elif not keys.select.any():
-                continue
-            if len(keys.co) < 2:
+            eligible.append(fcurve)
+        co, offsets = anim_data.read_co(eligible)
+        lengths = np.diff(offsets)
+        if whole_curves:
+            selected = lengths
+        else:
+            curve_of_key = np.repeat(np.arange(len(eligible)), lengths)
+            select = anim_data.read_selection(eligible, offsets)
+            selected = np.bincount(curve_of_key[select], minlength=len(eligible))
+        # Whole curves count each one; with selected keys, only the curves with a key selected.
+        chosen = np.ones(len(eligible), dtype=bool) if whole_curves else selected > 0
+        planned = []
+        for index, (count, wanted) in enumerate(zip(lengths.tolist(), chosen.tolist())):
+            if wanted and count < 2:
                 curves.skip("with fewer than 2 keys")
-                continue
-            targets.append((fcurve, keys))
+            elif wanted:
+                planned.append(index)
         summary = curves.skipped_text()
-        if not targets:
+        if not planned:
             self.report({"ERROR"}, "No keys to interpolate" + (f" ({summary})" if summary else ""))
             return {"CANCELLED"}
+        # A cubic mode's curve whose every key is selected plans from its keys' frames and values.
+        batchable = not stepping and self.mode in batch.WHOLE_MODES
+        whole = (selected == lengths) & batchable
         try:
-            results = [None] * len(targets) if stepping else self._plan(targets, options)
+            batched, whole_plan, singles = self._plan(eligible, planned, whole, co, offsets, options,
+                                                      whole_curves, stepping)
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
-        if not stepping and not any(result.changed_keys or result.added_keys for result in results):
+        if not stepping and not batched and not any(result.changed_keys or result.added_keys
+                                                    for _, result, _ in singles):
             self.report({"WARNING"}, "Nothing to interpolate: a segment changes only when both its keys are "
                         "selected, and no selected key has a selected neighbour")
             return {"CANCELLED"}
-        plans = [
-            (fcurve, result, keys, float(keys.co[keys.select][0, 0]))
-            for (fcurve, keys), result in zip(targets, results)
-        ]
-        for fcurve, result, before, first_frame in plans:
+        if batched:
+            anim_data.write_whole(batched, whole_plan)
+        # Stepping holds its Stepped F-Modifier; any other STEPPED removes it.
+        every = (self.step_every if stepping else 1) if self.mode == "STEPPED" else None
+        for fcurve, result, before in singles:
             if result is not None:
                 anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
-            if self.mode == "STEPPED":
-                _set_stepped_modifier(fcurve, self.step_every if stepping else 1, first_frame)
-        anim_data.tag_changed({plan[0].id_data for plan in plans})
-        self.report({"INFO"}, self._summary([plan[1] for plan in plans], summary))
+            if every is not None:
+                _set_stepped_modifier(fcurve, every, float(before.co[before.select][0, 0]))
+        anim_data.tag_changed(curves.actions)
+        results = [result for _, result, _ in singles if result is not None]
+        changed = len(whole_plan.co) if batched else 0
+        changed += sum(result.changed_keys for result in results)
+        added = sum(result.added_keys for result in results)
+        self.report({"INFO"}, self._summary(len(batched) + len(singles), changed, added, summary))
         return {"FINISHED"}
 
-    def _plan(self, targets: list, options: interpolation.Options) -> list[interpolation.Result]:
+    def _plan(self, eligible: list, planned: list[int], whole: np.ndarray, co: np.ndarray, offsets: np.ndarray,
+              options: interpolation.Options | None, whole_curves: bool, stepping: bool) -> tuple:
+        """``(batched, whole_plan, singles)`` for the ``planned`` curves of ``eligible``: those
+        ``whole`` marks planned together from their keys' frames and values (plan_whole), their
+        plan, and ``(fcurve, result, keys)`` for each other curve, planned from all its keys
+        (plan_many; result None when ``stepping``).  A ValueError names the F-curve: the first bad
+        one in ``eligible`` order, as plan() one by one would meet it."""
+        batched = [index for index in planned if whole[index]]
+        whole_plan = None
+        if batched:
+            lengths = np.diff(offsets)[batched]
+            rows = np.repeat(whole, np.diff(offsets))
+            try:
+                whole_plan = batch.plan_whole(self.mode, co[rows], np.concatenate([[0], np.cumsum(lengths)]), options)
+            except ValueError:
+                # Refused: every curve goes one by one, so the first bad one is found and named.
+                batched = []
+        singles = [eligible[index] for index in planned if not whole[index] or not batched]
+        targets = []
+        for fcurve in singles:
+            keys = anim_data.read_keys(fcurve)
+            if whole_curves:
+                keys.select[:] = True
+            targets.append((fcurve, keys))
+        results = [None] * len(targets) if stepping else self._plan_singles(targets, options)
+        singles = [(fcurve, result, keys) for (fcurve, keys), result in zip(targets, results)]
+        return [eligible[index] for index in batched], whole_plan, singles
+
+    def _plan_singles(self, targets: list, options: interpolation.Options) -> list[interpolation.Result]:
         """Every curve's new keys, solved in batches (plan_many); a ValueError names the F-curve."""
         try:
             return interpolation.plan_many(self.mode, [keys for _, keys in targets], options)
@@ -308,16 +356,13 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
                     raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
             raise
 
-    def _summary(self, results: list, skipped: str) -> str:
+    def _summary(self, count: int, changed: int, added: int, skipped: str) -> str:
         """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve"."""
         label = next(item[1] for item in MODES if item[0] == self.mode)
-        count = len(results)
         if self.mode == "STEPPED" and self.step == "EVERY":
             message = f"{label}: on {self.step_every}s on {count} F-curve{'s' if count != 1 else ''}"
         else:
-            changed = sum(result.changed_keys for result in results)
             message = f"{label}: {changed} keys on {count} F-curve{'s' if count != 1 else ''}"
-            added = sum(result.added_keys for result in results)
             if added:
                 message += f", {added} keys added"
         return message + (f"; {skipped}" if skipped else "")

@@ -16,7 +16,7 @@ import pytest
 
 from core import basis
 from core import interpolation as ip
-from core.interpolation import data, evaluation, planners
+from core.interpolation import batch, data, evaluation, planners
 
 #: Uneven frames; values with a peak (2), a dip (1.5), a hold (4, 4) and a fall.
 FRAMES = np.array([1.0, 4.0, 5.5, 11.0, 12.0, 20.0])
@@ -1165,9 +1165,10 @@ def assert_same_results(actual, expected):
 
 
 MANY_CASES = MODE_CASES + [("NATURAL", ip.Options(natural_end="PERIODIC"))]
+MANY_IDS = MODE_IDS + ["NATURAL-PERIODIC"]
 
 
-@pytest.mark.parametrize(("mode", "options"), MANY_CASES, ids=MODE_IDS + ["NATURAL-PERIODIC"])
+@pytest.mark.parametrize(("mode", "options"), MANY_CASES, ids=MANY_IDS)
 @pytest.mark.parametrize("stacking", ["default", "every-stack-size"])
 def test_plan_many_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
     if stacking == "every-stack-size":
@@ -1191,6 +1192,79 @@ def test_plan_many_of_nothing_and_without_options():
     curves = mixed_curves(2)
     expected = [ip.plan("NATURAL", keys) for keys in curves]
     assert_same_results(ip.plan_many("NATURAL", tuple(curves)), expected)
+
+
+WHOLE_CASES = [case for case in MANY_CASES if case[0] in batch.WHOLE_MODES]
+WHOLE_IDS = [name for case, name in zip(MANY_CASES, MANY_IDS) if case[0] in batch.WHOLE_MODES]
+
+
+def whole_curves(seed):
+    """mixed_curves' fully selected curves (every length, 17 of one), laid end to end."""
+    curves = [keys for keys in mixed_curves(seed) if keys.select.all()]
+    offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in curves])])
+    return curves, np.concatenate([keys.co for keys in curves]), offsets
+
+
+@pytest.mark.parametrize(("mode", "options"), WHOLE_CASES, ids=WHOLE_IDS)
+@pytest.mark.parametrize("stacking", ["default", "every-stack-size"])
+def test_plan_whole_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
+    if stacking == "every-stack-size":
+        monkeypatch.setattr(planners, "_NATURAL_STACK_CURVES", 1)
+        monkeypatch.setattr(planners, "_LOCAL_STACK_KEYS", 40)
+        monkeypatch.setattr(planners, "_NATURAL_STACK_KEYS", 40)
+    for seed in (0, 1):
+        curves, co, offsets = whole_curves(seed)
+        pristine = co.copy()
+        whole = batch.plan_whole(mode, co, offsets, options)
+        assert np.array_equal(co, pristine)  # the input is untouched
+        shortened = 0
+        for index, keys in enumerate(curves):
+            expected = ip.plan(mode, keys, options)
+            rows = slice(offsets[index], offsets[index + 1])
+            for name, got in (("handle_left", whole.handle_left), ("handle_right", whole.handle_right),
+                              ("handle_left_type", whole.handle_type), ("handle_right_type", whole.handle_type),
+                              ("interpolation", whole.interpolation)):
+                want = getattr(expected.keys, name)
+                assert got[rows].tobytes() == want.astype(got.dtype).tobytes(), (index, name)
+                assert np.array_equal(got[rows], want)
+            # What plan_whole leaves to the curve is what plan() keeps.
+            for name in ("co", "easing", "select"):
+                assert np.array_equal(getattr(expected.keys, name), getattr(keys, name)), name
+            assert expected.changed_keys == len(keys.co) and expected.added_keys == 0
+            shortened += sum(int(note.split()[1]) for note in expected.notes if note.startswith("shortened"))
+        assert whole.shortened == shortened
+
+
+def test_plan_whole_shortens_overlapping_handles_within_curves_only():
+    # Weights of 0.9 overlap every segment's two handles; the seam between the curves is no segment.
+    options = ip.Options(tangent_in=1.0, weight_in=0.9, weight_out=0.9)
+    co = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [0.5, 5.0], [3.0, 1.0]])
+    whole = batch.plan_whole("TANGENT", co, np.array([0, 3, 5]), options)
+    assert whole.shortened == 6
+    assert (whole.handle_right[:-1, 0] <= whole.handle_left[1:, 0])[[0, 1, 3]].all()
+    # The first curve's last right handle passes the second curve's first key: left alone.
+    assert whole.handle_right[2, 0] == pytest.approx(2.9) and whole.handle_left[3, 0] == pytest.approx(0.5 - 2.25)
+
+
+BAD_WHOLE = {
+    "mode": (("BSPLINE", [[0.0, 0.0], [1.0, 1.0]], [0, 2]), "mode must be one of"),
+    "co shape": (("NATURAL", [0.0, 1.0, 2.0], [0, 3]), "co must have shape (N, 2)"),
+    "offsets end": (("NATURAL", [[0.0, 0.0], [1.0, 1.0]], [0, 3]), "offsets must rise from 0 to 2"),
+    "offsets falling": (("NATURAL", [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [0, 3, 2, 3]), "offsets must rise"),
+    "offsets floats": (("NATURAL", [[0.0, 0.0], [1.0, 1.0]], [0.0, 2.0]), "offsets must be a 1-D integer"),
+    "one key": (("NATURAL", [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [0, 2, 3]), "co: curve 1: keys: need at least 2 keys"),
+    "non-finite": (("CATMULL_ROM", [[0.0, 0.0], [1.0, np.nan], [2.0, 0.0], [3.0, 1.0]], [0, 2, 4]), "co: curve 0: keys must be finite"),
+    "not increasing": (("MONOTONE", [[0.0, 0.0], [1.0, 1.0], [3.0, 0.0], [3.0, 1.0]], [0, 2, 4]), "co: curve 1: keys: frames must be strictly increasing"),
+    "periodic ends": (("NATURAL", [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]], [0, 4]), "PERIODIC"),
+}
+
+
+@pytest.mark.parametrize(("arguments", "message"), BAD_WHOLE.values(), ids=BAD_WHOLE.keys())
+def test_plan_whole_refuses_bad_input_naming_it(arguments, message):
+    mode, co, offsets = arguments
+    options = ip.Options(natural_end="PERIODIC") if message == "PERIODIC" else None
+    with pytest.raises(ValueError, match=re.escape(message) if message != "PERIODIC" else "first and last"):
+        batch.plan_whole(mode, np.array(co), np.array(offsets), options)
 
 
 def duplicate_frames(keys):

@@ -33,7 +33,7 @@ numpy only (Blender ships it); never bpy or mathutils.  The maths is float64; Bl
 float32, so a written curve matches this package's to about 1e-6 of its value range.
 """
 
-from .data import (  # noqa: F401 (the package's public surface)
+from .data import (
     INTERPOLATION_CONSTANT, INTERPOLATION_LINEAR, INTERPOLATION_BEZIER, INTERPOLATION_ELASTIC,
     INTERPOLATION_SINE, EASING_AUTO, EASING_EASE_IN, EASING_EASE_OUT, EASING_EASE_IN_OUT,
     HANDLE_FREE, HANDLE_AUTO, HANDLE_VECTOR, HANDLE_ALIGNED, HANDLE_AUTO_CLAMPED, AUTOMATIC_HANDLES,
@@ -41,15 +41,64 @@ from .data import (  # noqa: F401 (the package's public surface)
     EASE_SHAPES, STEPS, BSPLINE_KNOTS, KEY_SNAP, KEY_MERGE_DISTANCE, HOLD_OFFSET, CLAMP_TOLERANCE,
     PERIODIC_TOLERANCE, Keys, Options, Result, hermite_handles,
 )
-from .slopes import (  # noqa: F401 (the package's public surface)
+from .slopes import (
     catmull_rom_slopes, natural_slopes, monotone_slopes, tcb_slopes, tangent_type_slopes,
 )
-from .sides import (  # noqa: F401 (the package's public surface)
+from .sides import (
     schoenberg_keys, bspline_keys,
 )
-from .planners import (  # noqa: F401 (the package's public surface)
+from .planners import (
     plan, plan_many,
 )
-from .evaluation import (  # noqa: F401 (the package's public surface)
+from .evaluation import (
     evaluate_hermite, EVALUATED, evaluate,
 )
+
+__all__ = [
+    "INTERPOLATION_CONSTANT",
+    "INTERPOLATION_LINEAR",
+    "INTERPOLATION_BEZIER",
+    "INTERPOLATION_ELASTIC",
+    "INTERPOLATION_SINE",
+    "EASING_AUTO",
+    "EASING_EASE_IN",
+    "EASING_EASE_OUT",
+    "EASING_EASE_IN_OUT",
+    "HANDLE_FREE",
+    "HANDLE_AUTO",
+    "HANDLE_VECTOR",
+    "HANDLE_ALIGNED",
+    "HANDLE_AUTO_CLAMPED",
+    "AUTOMATIC_HANDLES",
+    "MODES",
+    "CATMULL_ROM_ENDS",
+    "NATURAL_ENDS",
+    "TANGENT_KINDS",
+    "TANGENT_TYPES",
+    "TANGENT_UNITS",
+    "EASES",
+    "EASE_SHAPES",
+    "STEPS",
+    "BSPLINE_KNOTS",
+    "KEY_SNAP",
+    "KEY_MERGE_DISTANCE",
+    "HOLD_OFFSET",
+    "CLAMP_TOLERANCE",
+    "PERIODIC_TOLERANCE",
+    "Keys",
+    "Options",
+    "Result",
+    "hermite_handles",
+    "catmull_rom_slopes",
+    "natural_slopes",
+    "monotone_slopes",
+    "tcb_slopes",
+    "tangent_type_slopes",
+    "schoenberg_keys",
+    "bspline_keys",
+    "plan",
+    "plan_many",
+    "evaluate_hermite",
+    "EVALUATED",
+    "evaluate",
+]

@@ -185,14 +185,20 @@ def _write_slopes(
     _write_sides(keys, mask, _bezier_sides(keys.co[:, 0], keys.co[:, 1], slopes_in, slopes_out))
 
 
-def _separate_handles(keys: Keys, left_written: np.ndarray, right_written: np.ndarray) -> int:
+def _separate_handles(
+    keys: Keys, left_written: np.ndarray, right_written: np.ndarray, seams: np.ndarray | None = None
+) -> int:
     """Shorten written handles (along their direction, so slopes are kept) wherever a segment's
     right handle would pass the next key's left handle in time: Blender does not correct that on
     update and the drawn curve would run backwards. Both written: scaled together to meet; one
-    written: it ends where the other (untouchable) one does. Returns how many were shortened."""
+    written: it ends where the other (untouchable) one does. Returns how many were shortened.
+    ``seams`` (n − 1,) marks the "segments" joining two curves laid end to end (batch): none is
+    a segment."""
     frames = keys.co[:, 0]
     right_x, left_x = keys.handle_right[:-1, 0], keys.handle_left[1:, 0]
     overlap = right_x > left_x
+    if seams is not None:
+        overlap &= ~seams
     if not overlap.any():
         return 0
     right_length = right_x - frames[:-1]
