@@ -326,7 +326,9 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         whole_plan = None
         if batched:
             lengths = np.diff(offsets)[batched]
-            rows = np.repeat(whole, np.diff(offsets))
+            chosen = np.zeros(len(eligible), dtype=bool)
+            chosen[batched] = True
+            rows = np.repeat(chosen, np.diff(offsets))
             try:
                 whole_plan = batch.plan_whole(self.mode, co[rows], np.concatenate([[0], np.cumsum(lengths)]), options)
             except ValueError:
