@@ -292,6 +292,21 @@ def read_keys(fcurve: bpy.types.FCurve) -> Keys:
     return Keys(select=select, **vectors, **enums)
 
 
+def read_shape(fcurve: bpy.types.FCurve) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What the curve's shape depends on, and only that: (co, handle_left, handle_right), each
+    (n, 2) float32, and interpolation (n,) int32, one ``foreach_get`` each."""
+    points = fcurve.keyframe_points
+    count = len(points)
+    vectors = []
+    for name in _VECTOR_FIELDS:
+        buffer = np.empty(2 * count, dtype=np.float32)
+        points.foreach_get(name, buffer)
+        vectors.append(buffer.reshape(count, 2))
+    interpolation = np.empty(count, dtype=np.int32)
+    points.foreach_get("interpolation", interpolation)
+    return (*vectors, interpolation)
+
+
 def write_keys(fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bool = True) -> None:
     """Make ``fcurve``'s keys ``keys``, given that they are ``before`` now (as read_keys gave them).
 

@@ -9,9 +9,10 @@ The Graph Editor also shows the continuity of the active F-curve's joins.
 from __future__ import annotations
 
 import bpy
+import numpy as np
 
 from . import anim_data, preset_library, sidebar
-from .core import joins
+from .core import basis, joins
 from .interpolate import MODES, OPTION_NAMES, PRESETS, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
 
 # Modes whose options get a sub-panel, in button order.
@@ -81,44 +82,53 @@ class _ContinuityPanel:
         if fcurve is None or len(fcurve.keyframe_points) < 3:
             layout.label(text="Make an F-curve with 3 or more keys active", icon="INFO")
             return
-        keys = anim_data.read_keys(fcurve)
-        classes = _continuity_of_keys(keys)
+        frames, table = _join_table(fcurve)
+        names = ("c0", "c1", "c2", "g1", "g2")
+        classes = np.column_stack([table[name] for name in names])
+        # Each join's five flags as one number, counted at once.
+        codes = classes[table["classified"]] @ (1 << np.arange(len(names)))
         counts: dict[str, int] = {}
-        for result in classes:
-            text = str(result) if result is not None else "not polynomial"
-            counts[text] = counts.get(text, 0) + 1
+        for code in np.flatnonzero(np.bincount(codes, minlength=1 << len(names))).tolist():
+            flags = [bool(code >> bit & 1) for bit in range(len(names))]
+            text = str(basis.Continuity(*flags))
+            counts[text] = counts.get(text, 0) + int(np.count_nonzero(codes == code))
+        unclassified = int(np.count_nonzero(~table["classified"]))
+        if unclassified:
+            counts["not polynomial"] = unclassified
         column = layout.column(align=True)
-        column.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(classes)} joins")
-        for text, count in sorted(counts.items()):
-            column.label(text=f"{text}: {count}")
-        rough = [(keys.co[k + 1, 0], result) for k, result in enumerate(classes) if result is None or not result.c2]
-        if rough:
+        column.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(frames)} joins")
+        for text, number in sorted(counts.items()):
+            column.label(text=f"{text}: {number}")
+        rough = np.flatnonzero(~table["c2"])
+        if len(rough):
             box = layout.box().column(align=True)
             box.label(text="Joins below C2:")
-            for frame, result in rough[:_JOINS_LISTED]:
-                box.label(text=f"frame {frame:g}: {result if result is not None else 'not polynomial'}")
+            for join in rough[:_JOINS_LISTED].tolist():
+                text = str(basis.Continuity(*map(bool, classes[join]))) if table["classified"][join] else "not polynomial"
+                box.label(text=f"frame {frames[join]:g}: {text}")
             if len(rough) > _JOINS_LISTED:
                 box.label(text=f"... and {len(rough) - _JOINS_LISTED} more")
 
 
 def continuity_of(fcurve: bpy.types.FCurve) -> list:
     """``basis.Continuity`` (or None) at each interior key of ``fcurve``: the public read-out."""
-    return _continuity_of_keys(anim_data.read_keys(fcurve))
+    keys = anim_data.read_keys(fcurve)
+    return joins.join_continuity(keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
 
 
-# The panel redraws often and classifying joins costs Python time per key: keep the last answer,
-# keyed on the key data itself (not on Blender references, which undo invalidates).
-_last_continuity: dict[str, object] = {"signature": b"", "joins": []}
+# The panel redraws often: keep the last table, keyed on the key data itself (not on Blender
+# references, which undo invalidates).
+_last_table: dict[str, object] = {"signature": b"", "frames": None, "table": None}
 
 
-def _continuity_of_keys(keys) -> list:
-    signature = b"".join(getattr(keys, name).tobytes()
-                         for name in ("co", "handle_left", "handle_right", "interpolation"))
-    if signature != _last_continuity["signature"]:
-        _last_continuity["joins"] = joins.join_continuity(
-            keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
-        _last_continuity["signature"] = signature
-    return _last_continuity["joins"]
+def _join_table(fcurve: bpy.types.FCurve) -> tuple:
+    """(the interior keys' frames, joins.join_table) of ``fcurve``, recomputed only when its keys
+    changed; reads the four arrays the joins depend on."""
+    shape = anim_data.read_shape(fcurve)
+    signature = b"".join(array.tobytes() for array in shape)
+    if signature != _last_table["signature"]:
+        _last_table.update(signature=signature, frames=shape[0][1:-1, 0], table=joins.join_table(*shape))
+    return _last_table["frames"], _last_table["table"]
 
 
 def _panel_classes() -> tuple[type, ...]:

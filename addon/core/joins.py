@@ -8,11 +8,17 @@ the quadratic Taylor segment they define, and ``basis.continuity`` classifies th
 this way a natural spline is C2 whatever its key spacing, where its raw Bézier parameters (which run
 at a different speed in each segment) would only show G2.  Other interpolations (Blender's easing
 curves) are not polynomials and get no class.
+
+``join_continuity`` classifies join by join through ``basis.continuity`` (exact, and about a
+millisecond a join); ``join_table`` does the same sums for every join at once in numpy, for the
+panel that redraws on curves of thousands of keys.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+
+import numpy as np
 
 from . import basis
 from .interpolation import INTERPOLATION_BEZIER, INTERPOLATION_CONSTANT, INTERPOLATION_LINEAR
@@ -91,3 +97,75 @@ def join_continuity(
         fits = ending is not None and starting is not None
         results.append(basis.continuity(ending, starting, tolerance) if fits else None)
     return results
+
+
+def _side(co: np.ndarray, out: np.ndarray, into: np.ndarray, end: np.ndarray, kind: np.ndarray, u: int):
+    """(value, d/du, d²/du²), each (m, 2), of segments at parameter u (0 or 1), and which are
+    polynomial: Bézier P(u) = a·u³ + b·u² + c·u + co (segment_coefficients), lines, constants."""
+    a = -co + 3.0 * out - 3.0 * into + end
+    b = 3.0 * co - 6.0 * out + 3.0 * into
+    c = -3.0 * co + 3.0 * out
+    bezier = (a + b + c + co, 3.0 * a + 2.0 * b + c, 6.0 * a + 2.0 * b) if u else (co, c, 2.0 * b)
+    line = end - co
+    flat = line * np.array([1.0, 0.0])
+    lines = (end if u else co, line, np.zeros_like(co))
+    constants = ((co + flat) if u else co, flat, np.zeros_like(co))
+    choose = [kind == INTERPOLATION_BEZIER, kind == INTERPOLATION_LINEAR, kind == INTERPOLATION_CONSTANT]
+    sides = tuple(
+        np.select([mask[:, None] for mask in choose], [bezier[order], lines[order], constants[order]])
+        for order in range(3)
+    )
+    return sides, np.any(choose, axis=0)
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _agrees(a: np.ndarray, b: np.ndarray, tolerance: float) -> np.ndarray:
+    difference = a - b
+    return _dot(difference, difference) <= tolerance**2 * np.maximum(1.0, np.maximum(_dot(a, a), _dot(b, b)))
+
+
+def _cross_squared(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) ** 2
+
+
+def join_table(co, handle_left, handle_right, interpolation, tolerance: float = TOLERANCE) -> dict[str, np.ndarray]:
+    """join_continuity for every interior key at once: boolean arrays (n − 2,) "classified"
+    (False where it gives None) and "c0", "c1", "c2", "g1", "g2" (False where not classified),
+    by the same definitions (basis.continuity on the time-Taylor quadratics of the two sides)."""
+    co, left, right = (np.asarray(array, dtype=float).reshape(-1, 2) for array in (co, handle_left, handle_right))
+    kind = np.asarray(interpolation).astype(int)
+    count = max(len(co) - 2, 0)
+    if count == 0:
+        return {name: np.zeros(0, dtype=bool) for name in ("classified", "c0", "c1", "c2", "g1", "g2")}
+    segments = (co[:-1], right[:-1], left[1:], co[1:], kind[:-1])
+    (end_point, end_du, end_du2), end_ok = _side(*(part[:-1] for part in segments), u=1)
+    (start_point, start_du, start_du2), start_ok = _side(*(part[1:] for part in segments), u=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sides = []
+        for point, along, curving in ((end_point, end_du, end_du2), (start_point, start_du, start_du2)):
+            speed = along[:, :1]
+            first = along / speed
+            second = (curving - first * curving[:, :1]) / speed**2
+            sides.append((point, first, second, speed[:, 0] > 0))
+    (p_end, f_end, s_end, moving_end), (p_start, f_start, s_start, moving_start) = sides
+    classified = end_ok & start_ok & moving_end & moving_start
+    c0 = classified & _agrees(p_end, p_start, tolerance)
+    c1 = c0 & _agrees(f_end, f_start, tolerance)
+    c2 = c1 & _agrees(s_end, s_start, tolerance)
+    origin = np.zeros_like(f_end)
+    regular = ~_agrees(f_end, origin, tolerance) & ~_agrees(f_start, origin, tolerance)
+    ends_dot = _dot(f_end, f_end)
+    same_direction = (_dot(f_end, f_start) > 0) & (
+        _cross_squared(f_end, f_start) <= tolerance**2 * ends_dot * _dot(f_start, f_start))
+    g1 = c1 | (c0 & regular & same_direction)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = _dot(f_end, f_start) / ends_dot
+        scaled = (k * k)[:, None] * s_end
+        excess = s_start - scaled
+        scale = np.maximum(1.0, np.maximum(_dot(s_start, s_start), _dot(scaled, scaled)))
+        same_curvature = _cross_squared(f_end, excess) <= tolerance**2 * ends_dot * scale
+    g2 = c2 | (g1 & regular & same_curvature)
+    return {"classified": classified, "c0": c0, "c1": c1, "c2": c2, "g1": g1, "g2": g2}
