@@ -131,7 +131,8 @@ def _bake(keyrig, obj: bpy.types.Object, points: np.ndarray) -> None:
     floor = median_seconds(numpy_bake, repeat=3)
     print_ratio("PyGeM's algorithm in numpy + shape key write", floor, "PyGeM", floor)
     seconds = median_seconds(keyrig_bake, repeat=3)
-    print_ratio("keyrig.ffd_bake_shape_key (4^3)", seconds, "PyGeM", floor)
+    # 5x as fast as PyGeM's algorithm or better (0.2x its time).
+    print_ratio("keyrig.ffd_bake_shape_key (4^3)", seconds, "PyGeM", floor, target=0.2)
 
 
 def run() -> None:
@@ -145,7 +146,8 @@ def run() -> None:
         native = _native(obj, count)
         print_ratio(f"Blender's Lattice modifier, {count}^3 points", native, "native", native)
         seconds = _keyrig(keyrig, obj, count)
-        print_ratio(f"KeyRig FFD (Bernstein), {count}^3 points", seconds, "native", native)
+        print_ratio(f"KeyRig FFD (Bernstein), {count}^3 points", seconds, "native", native,
+                    target=0.5 if count == 4 else None)
         if count == 4:
             print("baking the 4^3 FFD into a shape key, median of 3")
             _bake(keyrig, obj, points)

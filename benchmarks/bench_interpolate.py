@@ -1,13 +1,24 @@
-"""keyrig.interpolate on 1000 F-curves × 1000 keys, against Blender's own handle recalculation.
+"""keyrig.interpolate against Blender's own handle recalculation, on two shapes of animation.
 
-The floor is ``bpy.ops.graph.handle_type(type='AUTO_CLAMPED')`` on the same selected keys in the
-same Graph Editor context: Blender's C code recomputing every handle.  KeyRig's run includes
-everything a user waits for: gathering the curves, bulk reads, the maths, bulk writes, update().
-The per-key Python loop (the way many add-ons write handles) is timed on a tenth of the curves
-and scaled, to keep the benchmark short.
+The shapes: one big block (1000 F-curves x 1000 keys) and a character rig's many short curves
+(10000 x 100: 1000 bones, 10 channels, 100 keys).  The native figure is
+``bpy.ops.graph.handle_type(type='AUTO_CLAMPED')`` on the same selected keys in the same Graph
+Editor context: Blender's C code recomputing every handle.  The I/O floor is what any Python tool
+must do to write new handles: read ``co``, write both handles, ``update()``.  KeyRig's run includes
+everything a user waits for: gathering the curves, bulk reads, the maths, bulk writes.
+
+Each cubic mode is timed twice per sample: its first application, right after the native operator
+made every handle AUTO_CLAMPED (so the handle types change), and a re-application (nothing but the
+handles changes).  The per-key Python loop (the way many add-ons write handles) is timed on a tenth
+of the big block's curves and scaled.  Last, one redraw of the Graph Editor's Continuity panel on a
+10,000-key F-curve.
 """
 
 from __future__ import annotations
+
+import statistics
+import time
+from types import SimpleNamespace
 
 import bpy
 import numpy as np
@@ -15,30 +26,45 @@ import numpy as np
 from installed import keyrig as installed_keyrig
 from timing import median_seconds, print_ratio
 
-CURVES = 1000
-KEYS = 1000
-LOOP_CURVES = CURVES // 10
+#: (F-curves, keys per curve): one big block, and a rig's many short curves.
+SHAPES = ((1000, 1000), (10000, 100))
+CUBIC_MODES = ("CATMULL_ROM", "NATURAL", "MONOTONE", "TCB", "TANGENT")
+#: Every cubic mode within this ratio of the native operator.
+TARGET = 1.5
+REPEAT = 5
+PANEL_KEYS = 10_000
 
 
-def keyed_object(keyrig) -> bpy.types.Object:
-    """An empty with CURVES custom properties keyed at KEYS uneven frames each, selected."""
+def keyed_object(keyrig, curves: int, keys: int) -> bpy.types.Object:
+    """An empty with ``curves`` custom properties keyed at ``keys`` uneven frames each, selected."""
     holder = bpy.data.objects.new("Benchmark", None)
     bpy.context.scene.collection.objects.link(holder)
-    frames = np.cumsum(np.random.default_rng(1).uniform(0.5, 3.0, KEYS))
-    values = np.random.default_rng(2).normal(size=(CURVES, KEYS))
-    for index in range(CURVES):
-        holder[f"channel_{index:04d}"] = 0.0
-        keyrig.anim_data.insert_keys(holder, f'["channel_{index:04d}"]', -1, frames, values[index])
+    frames = np.cumsum(np.random.default_rng(1).uniform(0.5, 3.0, keys))
+    values = np.random.default_rng(2).normal(size=(curves, keys))
+    for index in range(curves):
+        holder[f"channel_{index:05d}"] = 0.0
+        keyrig.anim_data.insert_keys(holder, f'["channel_{index:05d}"]', -1, frames, values[index])
     holder.select_set(True)
     bpy.context.view_layer.objects.active = holder
     return holder
 
 
-def _graph_editor_override() -> dict:
+def graph_editor_override() -> dict:
     area = bpy.context.window.screen.areas[0]
     area.type = "GRAPH_EDITOR"
     region = next(region for region in area.regions if region.type == "WINDOW")
     return {"window": bpy.context.window, "area": area, "region": region}
+
+
+def _io_floor(fcurves) -> None:
+    """Read co, write both handles, update(): the least any tool writing handles must do."""
+    for fcurve in fcurves:
+        points = fcurve.keyframe_points
+        buffer = np.empty(2 * len(points), dtype=np.float32)
+        points.foreach_get("co", buffer)
+        points.foreach_set("handle_left", buffer)
+        points.foreach_set("handle_right", buffer)
+        fcurve.update()
 
 
 def _python_loop(fcurves) -> None:
@@ -56,19 +82,65 @@ def _python_loop(fcurves) -> None:
         fcurve.update()
 
 
+def _applications(mode: str) -> tuple[float, float]:
+    """Median seconds of the first application (after the native operator reset every handle to
+    AUTO_CLAMPED, untimed) and of the re-application straight after it."""
+    first, again = [], []
+    for _ in range(REPEAT):
+        bpy.ops.graph.handle_type(type="AUTO_CLAMPED")
+        for samples in (first, again):
+            start = time.perf_counter()
+            assert bpy.ops.keyrig.interpolate(mode=mode) == {"FINISHED"}
+            samples.append(time.perf_counter() - start)
+    return statistics.median(first), statistics.median(again)
+
+
+class _Layout:
+    """Stands in for a panel's UILayout: takes every call, draws nothing."""
+
+    def __getattr__(self, name: str):
+        return lambda *args, **kwargs: self
+
+
+def _panel_redraw(keyrig) -> None:
+    bpy.ops.wm.read_homefile(use_empty=True)
+    holder = keyed_object(keyrig, 1, PANEL_KEYS)
+    _, (fcurve,), _ = keyrig.anim_data.assigned_action(holder)
+    panel = SimpleNamespace(layout=_Layout())
+    context = SimpleNamespace(active_editable_fcurve=fcurve)
+    draw = keyrig.interpolate_ui._ContinuityPanel.draw
+    print(f"Graph Editor sidebar, Continuity panel on a {PANEL_KEYS:,}-key F-curve, median of {REPEAT}")
+    redraw = median_seconds(lambda: draw(panel, context), repeat=REPEAT)
+    print(f"  {'one redraw (the joins cached)':<48} {redraw * 1e3:9.2f} ms")
+
+    def after_an_edit() -> None:
+        fcurve.keyframe_points[PANEL_KEYS // 2].co.y += 1e-3
+        draw(panel, context)
+
+    print(f"  {'one redraw after a key moved (joins reclassified)':<48} "
+          f"{median_seconds(after_an_edit, repeat=REPEAT) * 1e3:9.2f} ms")
+
+
 def run() -> None:
     keyrig = installed_keyrig()
-    bpy.ops.wm.read_homefile(use_empty=True)
-    holder = keyed_object(keyrig)
-    override = _graph_editor_override()
-    _, fcurves, _ = keyrig.anim_data.assigned_action(holder)
-    print(f"interpolate, {len(fcurves)} F-curves x {KEYS} keys, median of 5")
-    with bpy.context.temp_override(**override):
-        bpy.ops.graph.select_all(action="SELECT")
-        native = median_seconds(lambda: bpy.ops.graph.handle_type(type="AUTO_CLAMPED"), repeat=5)
-        print_ratio("Blender graph.handle_type(AUTO_CLAMPED)", native, "native", native)
-        for mode in ("CATMULL_ROM", "NATURAL"):
-            seconds = median_seconds(lambda: bpy.ops.keyrig.interpolate(mode=mode), repeat=5)
-            print_ratio(f"keyrig.interpolate({mode})", seconds, "native", native)
-    loop = median_seconds(lambda: _python_loop(fcurves[:LOOP_CURVES]), repeat=3) * CURVES / LOOP_CURVES
-    print_ratio("per-key Python loop (Catmull-Rom, scaled)", loop, "native", native)
+    for curves, keys in SHAPES:
+        bpy.ops.wm.read_homefile(use_empty=True)
+        holder = keyed_object(keyrig, curves, keys)
+        _, fcurves, _ = keyrig.anim_data.assigned_action(holder)
+        print(f"interpolate, {len(fcurves)} F-curves x {keys} keys, all selected in the Graph Editor, "
+              f"median of {REPEAT}")
+        with bpy.context.temp_override(**graph_editor_override()):
+            bpy.ops.graph.select_all(action="SELECT")
+            native = median_seconds(lambda: bpy.ops.graph.handle_type(type="AUTO_CLAMPED"), repeat=REPEAT)
+            print_ratio("Blender graph.handle_type(AUTO_CLAMPED)", native, "native", native)
+            floor = median_seconds(lambda: _io_floor(fcurves), repeat=REPEAT)
+            print_ratio("I/O floor: read co, write handles, update()", floor, "native", native)
+            for mode in CUBIC_MODES:
+                first, again = _applications(mode)
+                print_ratio(f"keyrig.interpolate({mode}), first", first, "native", native, TARGET)
+                print_ratio(f"keyrig.interpolate({mode}), again", again, "native", native, TARGET)
+        if curves == SHAPES[0][0]:
+            sample = fcurves[: curves // 10]
+            loop = median_seconds(lambda: _python_loop(sample), repeat=3) * 10
+            print_ratio("per-key Python loop (Catmull-Rom, scaled)", loop, "native", native)
+    _panel_redraw(keyrig)
