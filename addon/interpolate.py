@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import anim_data, preset_library
+from . import anim_data, preset_library, progress
 from .core import interpolation
 from .core.interpolation import batch
 
@@ -287,26 +287,30 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         # A cubic mode's curve whose every key is selected plans from its keys' frames and values.
         batchable = not stepping and self.mode in batch.WHOLE_MODES
         whole = (selected == lengths) & batchable
-        try:
-            batched, whole_plan, singles = self._plan(eligible, planned, whole, co, offsets, options,
-                                                      whole_curves, stepping)
-        except ValueError as error:
-            self.report({"ERROR"}, f"{error}; nothing was changed")
-            return {"CANCELLED"}
-        if not stepping and not batched and not any(result.changed_keys or result.added_keys
-                                                    for _, result, _ in singles):
-            self.report({"WARNING"}, "Nothing to interpolate: a segment changes only when both its keys are "
-                        "selected, and no selected key has a selected neighbour")
-            return {"CANCELLED"}
-        if batched:
-            anim_data.write_whole(batched, whole_plan)
-        # Stepping holds its Stepped F-Modifier; any other STEPPED removes it.
-        every = (self.step_every if stepping else 1) if self.mode == "STEPPED" else None
-        for fcurve, result, before in singles:
-            if result is not None:
-                anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
-            if every is not None:
-                _set_stepped_modifier(fcurve, every, float(before.co[before.select][0, 0]))
+        # Planning and writing a whole shot takes seconds: say so (the cursor counts the steps).
+        label = f"KeyRig: interpolating {len(co):,} keys on {len(planned):,} F-curves"
+        with progress.shown(context, label, len(co), steps=2) as update:
+            try:
+                batched, whole_plan, singles = self._plan(eligible, planned, whole, co, offsets, options,
+                                                          whole_curves, stepping)
+            except ValueError as error:
+                self.report({"ERROR"}, f"{error}; nothing was changed")
+                return {"CANCELLED"}
+            if not stepping and not batched and not any(result.changed_keys or result.added_keys
+                                                        for _, result, _ in singles):
+                self.report({"WARNING"}, "Nothing to interpolate: a segment changes only when both its keys are "
+                            "selected, and no selected key has a selected neighbour")
+                return {"CANCELLED"}
+            update(1)
+            if batched:
+                anim_data.write_whole(batched, whole_plan)
+            # Stepping holds its Stepped F-Modifier; any other STEPPED removes it.
+            every = (self.step_every if stepping else 1) if self.mode == "STEPPED" else None
+            for fcurve, result, before in singles:
+                if result is not None:
+                    anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
+                if every is not None:
+                    _set_stepped_modifier(fcurve, every, float(before.co[before.select][0, 0]))
         anim_data.tag_changed(curves.actions)
         results = [result for _, result, _ in singles if result is not None]
         changed = len(whole_plan.co) if batched else 0

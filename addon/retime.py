@@ -15,7 +15,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, StringProperty
 
-from . import anim_data, preset_library, retime_modifiers, retime_scene
+from . import anim_data, preset_library, progress, retime_modifiers, retime_scene
 from .core import timing
 from .core.interpolation import INTERPOLATION_ELASTIC, Keys
 
@@ -91,6 +91,10 @@ class _Work:
     scene: retime_scene.ScenePlan | None = None
 
 
+#: The progress cursor moves on every this many curves planned.
+_PROGRESS_CURVES = 256
+
+
 class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
     bl_options = {"REGISTER", "UNDO"}
     preset_family = PRESETS
@@ -123,14 +127,17 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         """(fps, fps_base) to give the scene in Whole Scene scope, or None to keep its rate."""
         return None
 
-    def _plan(self, curves: anim_data.CurveSet, whole_curves: bool, time_map: timing.TimeMap) -> _Work:
+    def _plan(self, curves: anim_data.CurveSet, whole_curves: bool, time_map: timing.TimeMap,
+              update=lambda step: None) -> _Work:
         """Map every curve's keys; raises ValueError (naming the F-curve) if any cannot be mapped.
         Pivots and pins are scene frames: a curve tweaked through an NLA strip is retimed on the
-        strip's clock."""
+        strip's clock.  ``update(n)`` hears that n curves are done, now and then."""
         work = _Work(whole_curves, affine=isinstance(time_map, timing.AffineMap))
         snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
-        for fcurve in curves.fcurves:
+        for index, fcurve in enumerate(curves.fcurves):
+            if index % _PROGRESS_CURVES == 0:
+                update(index)
             before = anim_data.read_keys(fcurve)
             moving = np.ones(len(before.co), dtype=bool) if whole_curves else before.select
             if not moving.any():
@@ -181,26 +188,30 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         if curves is None:
             self.report({"ERROR"}, f"Nothing to retime: {problem}")
             return {"CANCELLED"}
-        try:
-            work = self._plan(curves, whole_curves, time_map)
-            if whole_scene:
-                retimed = {fcurve.as_pointer() for fcurve, _, _ in work.curves}
-                work.scene = retime_scene.plan(context.scene, time_map, self.retime_scene_rate(), self.exclude, retimed)
-                work.curves += work.scene.curves
-        except ValueError as error:
-            self.report({"ERROR"}, f"{error}; nothing was changed")
-            return {"CANCELLED"}
-        if not work.curves and not whole_scene:
-            skipped = curves.skipped_text()
-            self.report({"ERROR"}, "No keys to retime" + (f" ({skipped})" if skipped else ""))
-            return {"CANCELLED"}
-        for fcurve, before, after in work.curves:
-            anim_data.write_keys(fcurve, after, before, selection=False)
-        for fcurve, periods in work.periods:
-            fcurve.keyframe_points.foreach_set("period", periods.astype(np.float32))
-        retime_modifiers.write(work.modifiers)
-        if work.scene is not None:
-            retime_scene.write(context.scene, work.scene)
+        keys = sum(len(fcurve.keyframe_points) for fcurve in curves.fcurves)
+        label = f"KeyRig: retiming {keys:,} keys on {len(curves.fcurves):,} F-curves"
+        with progress.shown(context, label, keys, steps=len(curves.fcurves) + 1) as update:
+            try:
+                work = self._plan(curves, whole_curves, time_map, update)
+                if whole_scene:
+                    retimed = {fcurve.as_pointer() for fcurve, _, _ in work.curves}
+                    work.scene = retime_scene.plan(context.scene, time_map, self.retime_scene_rate(), self.exclude, retimed)
+                    work.curves += work.scene.curves
+            except ValueError as error:
+                self.report({"ERROR"}, f"{error}; nothing was changed")
+                return {"CANCELLED"}
+            if not work.curves and not whole_scene:
+                skipped = curves.skipped_text()
+                self.report({"ERROR"}, "No keys to retime" + (f" ({skipped})" if skipped else ""))
+                return {"CANCELLED"}
+            update(len(curves.fcurves))
+            for fcurve, before, after in work.curves:
+                anim_data.write_keys(fcurve, after, before, selection=False)
+            for fcurve, periods in work.periods:
+                fcurve.keyframe_points.foreach_set("period", periods.astype(np.float32))
+            retime_modifiers.write(work.modifiers)
+            if work.scene is not None:
+                retime_scene.write(context.scene, work.scene)
         anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in work.curves})
         self.report({"INFO"}, self._summary(work, curves.skipped_text()))
         return {"FINISHED"}
