@@ -9,6 +9,7 @@ retime preset by name (``preset=``): the shipped ones are the common frame-rate 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import bpy
@@ -135,6 +136,8 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         work = _Work(whole_curves, affine=isinstance(time_map, timing.AffineMap))
         snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
+        clocks: dict[tuple[float, float], timing.TimeMap] = {}
+        measured: list[tuple[Keys, Keys, timing.TimeMap]] = []
         for index, fcurve in enumerate(curves.fcurves):
             if index % _PROGRESS_CURVES == 0:
                 update(index)
@@ -143,15 +146,16 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             if not moving.any():
                 continue
             clock = curves.clocks.get(fcurve.as_pointer())
-            curve_map = time_map if clock is None else timing.LocalTimeMap(time_map, *clock)
+            if clock is None:
+                curve_map = time_map
+            else:
+                # One map per clock, so that measuring can take the curves of one clock together.
+                curve_map = clocks.setdefault(clock, timing.LocalTimeMap(time_map, *clock))
             try:
                 mapped = timing.retime_keys(before, curve_map, moving)
                 snapped = _snap(mapped, snap, collisions, moving, clock)
                 if whole_curves and self.measure:
-                    # Measured against the exact composition v(f⁻¹(t)), which only holds for whole curves.
-                    deviation = timing.max_deviation(before, snapped.keys, curve_map)
-                    work.deviation = max(work.deviation, deviation)
-                    work.unmeasured += timing.unmeasured_segments(before, curve_map)
+                    measured.append((before, snapped.keys, curve_map))
                 if (before.interpolation == INTERPOLATION_ELASTIC).any():
                     # An elastic key's period is in frames: it stretches with its segment.
                     periods = np.empty(len(before.co), dtype=np.float32)
@@ -167,6 +171,14 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             work.modified_curves += bool(writes)
             work.legacy_noise += whole_curves and any(map(retime_modifiers.legacy_noise, fcurve.modifiers))
             work.curves.append((fcurve, before, snapped.keys))
+        if measured:
+            # Against the exact composition v(f⁻¹(t)), which only holds for whole curves: every
+            # curve's samples in one evaluation.
+            befores, afters, maps = zip(*measured)
+            offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in befores])])
+            deviations, unmeasured = timing.max_deviations(_laid_out(befores), _laid_out(afters), offsets, maps)
+            work.deviation = float(deviations.max(initial=0.0))
+            work.unmeasured = int(unmeasured.sum())
         return work
 
     def execute(self, context: bpy.types.Context) -> set[str]:
@@ -236,6 +248,12 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
         return message + (f"; {skipped}" if skipped else "")
+
+
+def _laid_out(curves: tuple[Keys, ...]) -> Keys:
+    """Curves' keys end to end (timing.max_deviations takes many curves so)."""
+    return Keys(**{field.name: np.concatenate([getattr(keys, field.name) for keys in curves])
+                   for field in dataclasses.fields(Keys)})
 
 
 def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> timing.SnapResult:

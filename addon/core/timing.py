@@ -19,6 +19,7 @@ numpy and fractions only; never bpy or mathutils.
 from __future__ import annotations
 
 import abc
+import dataclasses
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -812,41 +813,134 @@ def max_deviation(
     range) for affine and frame-rate maps; for pin maps and speed ramps with boundaries between
     keys, the real cost of keeping cubic keys, for the operator to report. samples is an
     int >= 2; `before` and `after` have as many keys (ValueError naming `after` otherwise)."""
-    if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
-        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
     before, after = _keys(before), _keys(after)
     time_map = _time_map(time_map)
     if len(before.co) != len(after.co):
         raise ValueError(f"after: must have as many keys as before ({len(before.co)}), got {len(after.co)}")
-    if len(before.co) < 2:
-        # A lone key is the whole curve: the retime moves it and keeps its value.
-        return float(np.max(np.abs(after.co[:, 1] - before.co[:, 1]), initial=0.0))
-    key_frames = after.co[:, 0]
-    inexact = _inexact_segments(before, time_map)
-    unevaluated = _unevaluated(before)
-    if unevaluated.any():
-        # Easings evaluate() does not compute: sampled nowhere (unmeasured_segments counts the
-        # ones that may deviate; the others map exactly), and evaluated as LINEAR so that the
-        # rest of the curve can be.
-        for keys in (before, after):
-            keys.interpolation[:-1][unevaluated] = interpolation.INTERPOLATION_LINEAR
-        inexact = inexact & ~unevaluated
-    if inexact.all():
-        grid = np.linspace(key_frames[0], key_frames[-1], int(samples))
-    else:
-        # Spread the samples over the segments a retime cannot reproduce exactly; the others
-        # are checked at their keys only.
-        starts, ends = time_map(before.co[:-1, 0][inexact]), time_map(before.co[1:, 0][inexact])
-        per_segment = min(_SEGMENT_SAMPLES, max(_SEGMENT_SAMPLES_MIN, int(samples) // max(1, len(starts))))
-        grid = np.linspace(starts, ends, per_segment, axis=-1).ravel()
-    landmarks = np.sort(np.concatenate([key_frames, time_map(before.co[:, 0])]))
-    index = np.clip(np.searchsorted(landmarks, grid), 1, len(landmarks) - 1)
+    deviations, _ = max_deviations(before, after, [0, len(before.co)], [time_map], samples)
+    return float(deviations[0])
+
+
+def _laid_out(keys: object, offsets: np.ndarray, name: str) -> interpolation.Keys:
+    """``keys`` of many curves laid end to end, checked as _keys checks one curve (frames
+    increasing within each curve); ValueError naming ``name``."""
+    if not isinstance(keys, interpolation.Keys):
+        raise ValueError(f"{name} must be an interpolation.Keys, got {type(keys).__name__}")
+    count = len(keys.co)
+    if offsets[-1] != count:
+        raise ValueError(f"{name}: offsets end at {int(offsets[-1])}, but there are {count} keys")
+    for field in ("co", "handle_left", "handle_right"):
+        array = np.asarray(getattr(keys, field), dtype=float)
+        if array.shape != (count, 2) or not np.isfinite(array).all():
+            raise ValueError(f"{name}: {field} must be finite, shape ({count}, 2)")
+    steps = np.diff(np.asarray(keys.co, dtype=float)[:, 0])
+    seams = np.zeros(len(steps), dtype=bool)
+    seams[offsets[1:-1][offsets[1:-1] > 0] - 1] = True
+    if np.any((steps <= 0) & ~seams):
+        raise ValueError(f"{name}: frames must be strictly increasing within each curve")
+    return keys
+
+
+def max_deviations(
+    before: interpolation.Keys,
+    after: interpolation.Keys,
+    offsets: npt.ArrayLike,
+    time_maps: Sequence[TimeMap],
+    samples: int = 2000,
+) -> tuple[np.ndarray, np.ndarray]:
+    """max_deviation and unmeasured_segments of many curves at once: ``before`` and ``after`` hold
+    the curves laid end to end (curve c at rows ``offsets[c]:offsets[c + 1]``, as many keys in
+    both), curve c retimed by ``time_maps[c]``. Returns (deviation per curve, unmeasured segments
+    per curve). Every curve's samples are chosen as max_deviation chooses them, and all of them are
+    evaluated in one evaluate_many call per side. ValueError naming the bad argument."""
+    if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    offsets = np.asarray(offsets)
+    if offsets.ndim != 1 or len(offsets) < 1 or not np.issubdtype(offsets.dtype, np.integer) \
+            or offsets[0] != 0 or np.any(np.diff(offsets) < 0):
+        raise ValueError("offsets must rise from 0: each curve's first row, then the number of keys")
+    before, after = _laid_out(before, offsets, "before"), _laid_out(after, offsets, "after")
+    curves = len(offsets) - 1
+    maps = [_time_map(time_map) for time_map in time_maps]
+    if len(maps) != curves:
+        raise ValueError(f"time_maps: need one per curve ({curves}), got {len(maps)}")
+    lengths = np.diff(offsets)
+    deviation, unmeasured = np.zeros(curves), np.zeros(curves, dtype=np.int64)
+    curve_of_key = np.repeat(np.arange(curves), lengths)
+    # A lone key (or none) is the whole curve: the retime moves it and keeps its value.
+    lone = np.flatnonzero(lengths == 1)
+    deviation[lone] = np.abs(after.co[offsets[lone], 1] - before.co[offsets[lone], 1])
+    if not np.any(lengths >= 2):
+        return deviation, unmeasured
+    curve_of_segment = curve_of_key[:-1]
+    segment = curve_of_segment == curve_of_key[1:]
+    old_frames = before.co[:, 0]
+    mapped = np.empty(len(old_frames))
+    inexact = np.zeros(len(segment), dtype=bool)
+    groups: dict[int, tuple[TimeMap, np.ndarray]] = {}
+    for index, time_map in enumerate(maps):
+        groups.setdefault(id(time_map), (time_map, np.zeros(curves, dtype=bool)))[1][index] = True
+    for time_map, members in groups.values():
+        keys_of = members[curve_of_key]
+        mapped[keys_of] = time_map(old_frames[keys_of])
+        of_segment = segment & members[curve_of_segment]
+        inexact[of_segment] = _inexact_segments(before, time_map)[of_segment]
+    unevaluated = segment & ~np.isin(before.interpolation[:-1], interpolation.EVALUATED)
+    np.add.at(unmeasured, curve_of_segment[inexact & unevaluated], 1)
+    # Easings evaluate() does not compute: sampled nowhere, and evaluated as LINEAR so that the
+    # rest of the curve can be.
+    sides = []
+    for keys in (before, after):
+        kinds = np.array(keys.interpolation)
+        kinds[:-1][unevaluated] = interpolation.INTERPOLATION_LINEAR
+        sides.append(dataclasses.replace(keys, interpolation=kinds))
+    inexact &= ~unevaluated
+    inexact_count = np.bincount(curve_of_segment[inexact], minlength=curves)
+    every = (inexact_count == lengths - 1) & (lengths >= 2)
+    new_frames = after.co[:, 0]
+    grids, grid_curves = [], []
+    # Every segment inexact: samples evenly over the whole curve.
+    whole = np.flatnonzero(every)
+    if len(whole):
+        grids.append(np.linspace(new_frames[offsets[whole]], new_frames[offsets[whole + 1] - 1], int(samples),
+                                 axis=-1).ravel())
+        grid_curves.append(np.repeat(whole, int(samples)))
+    # Otherwise spread over the inexact segments, the others checked at their keys only.
+    spread = np.flatnonzero(inexact & ~every[curve_of_segment])
+    per_segment = np.minimum(_SEGMENT_SAMPLES, np.maximum(
+        _SEGMENT_SAMPLES_MIN, int(samples) // np.maximum(1, inexact_count)))[curve_of_segment[spread]]
+    for count in np.unique(per_segment).tolist():
+        chosen = spread[per_segment == count]
+        grids.append(np.linspace(mapped[chosen], mapped[chosen + 1], count, axis=-1).ravel())
+        grid_curves.append(np.repeat(curve_of_segment[chosen], count))
+    grid = np.concatenate(grids) if grids else np.zeros(0)
+    grid_curve = np.concatenate(grid_curves) if grid_curves else np.zeros(0, dtype=np.int64)
+    # Skip samples within KEY_SNAP of a key of either curve (in new frames).
+    sampled = lengths >= 2
+    landmark_frames = np.concatenate([new_frames, mapped])
+    landmark_curves = np.concatenate([curve_of_key, curve_of_key])
+    order = np.lexsort((landmark_frames, landmark_curves))
+    landmarks, landmark_of = landmark_frames[order], landmark_curves[order]
+    bounds = np.concatenate([[0], np.cumsum(2 * lengths)])
+    low, high = landmarks[bounds[:-1].clip(max=len(landmarks) - 1)], landmarks[(bounds[1:] - 1).clip(min=0)]
+    scale = interpolation.evaluation.curve_ranks(landmarks, landmark_of, low[landmark_of], high[landmark_of])
+    ranked = interpolation.evaluation.curve_ranks(grid, grid_curve, low[grid_curve], high[grid_curve])
+    index = np.clip(np.searchsorted(scale, ranked), bounds[grid_curve] + 1, bounds[grid_curve + 1] - 1)
     nearest = np.minimum(np.abs(grid - landmarks[index - 1]), np.abs(landmarks[index] - grid))
-    frames = np.concatenate([grid[nearest >= interpolation.KEY_SNAP], key_frames])
-    difference = interpolation.evaluate(after, frames) - interpolation.evaluate(
-        before, time_map.inverse(frames)
+    keep = nearest >= interpolation.KEY_SNAP
+    key_rows = np.flatnonzero(sampled[curve_of_key])
+    frames = np.concatenate([grid[keep], new_frames[key_rows]])
+    frame_curve = np.concatenate([grid_curve[keep], curve_of_key[key_rows]])
+    old = np.empty(len(frames))
+    for time_map, members in groups.values():
+        of_map = members[frame_curve]
+        old[of_map] = time_map.inverse(frames[of_map])
+    difference = np.abs(
+        interpolation.evaluate_many(sides[1], offsets, frames, frame_curve)
+        - interpolation.evaluate_many(sides[0], offsets, old, frame_curve)
     )
-    return float(np.max(np.abs(difference)))
+    np.maximum.at(deviation, frame_curve, difference)
+    return deviation, unmeasured
 
 
 def _unevaluated(keys: interpolation.Keys) -> np.ndarray:

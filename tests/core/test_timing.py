@@ -876,3 +876,64 @@ def test_generator_polynomials_in_new_time_are_the_old_ones_at_the_old_time():
     before = np.prod([a * t + b for a, b in np.reshape(pairs, (-1, 2))], axis=0)
     after = np.prod([a * new_t + b for a, b in moved], axis=0)
     np.testing.assert_allclose(after, before, rtol=1e-12)
+
+
+KEY_FIELDS = ("co", "handle_left", "handle_right", "interpolation", "easing", "handle_left_type",
+              "handle_right_type", "select")
+
+
+def laid_out(curves: list) -> interpolation.Keys:
+    """Curves' keys end to end, as max_deviations takes them."""
+    return interpolation.Keys(**{name: np.concatenate([getattr(keys, name) for keys in curves]) for name in KEY_FIELDS})
+
+
+def test_max_deviations_of_many_curves_is_max_deviation_of_each() -> None:
+    # Curves of every sort laid end to end: smooth and eased keys, a segment evaluate() cannot
+    # compute, a lone key, pins on keys (exact) and between them, curves on another clock.
+    rng = np.random.default_rng(4)
+    pins = timing.PinMap([(0.0, 0.0), (9.3, 14.0), (40.0, 44.0)])
+    local = timing.LocalTimeMap(pins, 0.5, 3.0)
+    befores, maps = [], []
+    for index, count in enumerate([7, 1, 12, 2, 30, 5, 9]):
+        frames = 1.0 + np.cumsum(rng.uniform(0.4, 3.0, count))
+        if count == 1:
+            pair = catmull_rom(np.array([frames[0], frames[0] + 1.0]), np.array([1.5, 1.5]))
+            keys = interpolation.Keys(**{name: getattr(pair, name)[:1] for name in KEY_FIELDS})
+        else:
+            keys = catmull_rom(frames, rng.normal(0.0, 2.0, count))
+        if index == 4:
+            keys.interpolation[3] = 3  # BACK: not evaluated, counted
+            keys.interpolation[6] = interpolation.INTERPOLATION_SINE
+            keys.interpolation[8] = interpolation.INTERPOLATION_LINEAR
+        befores.append(keys)
+        maps.append(local if index % 3 == 2 else pins)
+    afters = [timing.retime_keys(keys, time_map) for keys, time_map in zip(befores, maps)]
+    offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in befores])])
+
+    deviations, unmeasured = timing.max_deviations(laid_out(befores), laid_out(afters), offsets, maps)
+    for index, (before, after, time_map) in enumerate(zip(befores, afters, maps)):
+        expected = timing.max_deviation(before, after, time_map)
+        assert deviations[index] == pytest.approx(expected, rel=1e-9, abs=1e-12), index
+        assert unmeasured[index] == timing.unmeasured_segments(before, time_map), index
+    assert unmeasured[4] == 1 and deviations.max() > 1e-4  # the comparison has something to compare
+
+
+def test_max_deviations_refuses_bad_arguments_naming_them() -> None:
+    keys = catmull_rom()
+    affine = timing.AffineMap(2.0)
+    after = timing.retime_keys(keys, affine)
+    count = len(keys.co)
+    with pytest.raises(ValueError, match="time_maps: need one per curve"):
+        timing.max_deviations(keys, after, [0, count], [affine, affine])
+    with pytest.raises(ValueError, match="offsets must rise"):
+        timing.max_deviations(keys, after, [0, count, 2], [affine, affine])
+    with pytest.raises(ValueError, match="before: offsets end at"):
+        timing.max_deviations(keys, after, [0, count - 1], [affine])
+    with pytest.raises(ValueError, match="samples must be an integer"):
+        timing.max_deviations(keys, after, [0, count], [affine], samples=1)
+    # Two curves side by side may step back in time at their seam, never inside one.
+    twice = laid_out([keys, keys])
+    deviations, _ = timing.max_deviations(twice, twice, [0, count, 2 * count], [timing.AffineMap(1.0)] * 2)
+    assert deviations.tolist() == [0.0, 0.0]
+    with pytest.raises(ValueError, match="before: frames must be strictly increasing"):
+        timing.max_deviations(twice, twice, [0, 2 * count], [affine])

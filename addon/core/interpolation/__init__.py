@@ -51,7 +51,7 @@ from .planners import (
     plan, plan_many,
 )
 from .evaluation import (
-    evaluate_hermite, EVALUATED, evaluate,
+    evaluate_hermite, EVALUATED, evaluate, evaluate_many,
 )
 
 __all__ = [
@@ -101,4 +101,5 @@ __all__ = [
     "evaluate_hermite",
     "EVALUATED",
     "evaluate",
+    "evaluate_many",
 ]

@@ -154,9 +154,27 @@ def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
             f"keys: evaluate supports CONSTANT, LINEAR, BEZIER and SINE; key {index} (frame "
             f"{float(keys.co[index, 0])!r}) has interpolation {int(keys.interpolation[index])}"
         )
-    key_frames, numbers = keys.co[:, 0], keys.co[:, 1]
+    key_frames = keys.co[:, 0]
     flat = samples.ravel()
-    segment = _segment_of(key_frames, flat)
+    count = len(key_frames)
+    result = _evaluate_at(
+        keys, flat, _segment_of(key_frames, flat), np.searchsorted(key_frames, flat), 0, count - 1
+    )
+    return result.reshape(samples.shape)
+
+
+def _evaluate_at(
+    keys: Keys,
+    flat: np.ndarray,
+    segment: np.ndarray,
+    position: np.ndarray,
+    first: np.ndarray | int,
+    last: np.ndarray | int,
+) -> np.ndarray:
+    """evaluate()'s values at frames ``flat`` (m,), given each frame's ``segment`` (the key that
+    starts it, within its curve), its ``position`` (searchsorted, side left, among the keys) and
+    its curve's ``first`` and ``last`` key indices: one curve, or many laid end to end."""
+    key_frames, numbers = keys.co[:, 0], keys.co[:, 1]
     begin, end = numbers[segment], numbers[segment + 1]
     start = key_frames[segment]
     x = np.clip((flat - start) / (key_frames[segment + 1] - start), 0.0, 1.0)
@@ -170,10 +188,35 @@ def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
     result[bezier] = _bezier_values(
         keys.co[k], keys.handle_right[k], keys.handle_left[k + 1], keys.co[k + 1], flat[bezier]
     )
-    result = np.where(flat <= key_frames[0], numbers[0], result)
-    result = np.where(flat >= key_frames[-1], numbers[-1], result)
-    after = np.clip(np.searchsorted(key_frames, flat), 1, len(key_frames) - 1)
+    result = np.where(flat <= key_frames[first], numbers[first], result)
+    result = np.where(flat >= key_frames[last], numbers[last], result)
+    after = np.clip(position, np.add(first, 1), last)
     closer_before = np.abs(flat - key_frames[after - 1]) <= np.abs(key_frames[after] - flat)
     nearest = np.where(closer_before, after - 1, after)
-    result = np.where(np.abs(flat - key_frames[nearest]) < KEY_SNAP, numbers[nearest], result)
-    return result.reshape(samples.shape)
+    return np.where(np.abs(flat - key_frames[nearest]) < KEY_SNAP, numbers[nearest], result)
+
+
+def curve_ranks(frames: np.ndarray, curve: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Frames of many curves as one increasing scale: curve c's frames in [low_c, high_c] map
+    into [c + 1/4, c + 3/4] (outside, up to c or c + 1), so one searchsorted finds positions
+    within each curve. Rounding blurs it within ~1e-12 of a curve's span: only at its keys, where
+    evaluate() snaps to the key anyway."""
+    span = np.where(high > low, high - low, 1.0)
+    return curve + np.clip(0.25 + 0.5 * (frames - low) / span, 0.0, 0.999)
+
+
+def evaluate_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """evaluate() of many curves at once: ``keys`` are the curves laid end to end (curve c at rows
+    ``offsets[c]:offsets[c + 1]``, each of 2 or more valid keys), ``frames`` (m,) the frames to
+    evaluate and ``curve`` (m,) which curve each belongs to; in one pass over all segments."""
+    frames = np.asarray(frames, dtype=float)
+    curve = np.asarray(curve)
+    key_frames = keys.co[:, 0]
+    first, last = offsets[:-1], offsets[1:] - 1
+    curve_of_key = np.repeat(np.arange(len(first)), np.diff(offsets))
+    low, high = key_frames[first], key_frames[last]
+    scale = curve_ranks(key_frames, curve_of_key, low[curve_of_key], high[curve_of_key])
+    ranked = curve_ranks(frames, curve, low[curve], high[curve])
+    position = np.searchsorted(scale, ranked)
+    segment = np.clip(np.searchsorted(scale, ranked, side="right") - 1, first[curve], last[curve] - 1)
+    return _evaluate_at(keys, frames, segment, position, first[curve], last[curve])
