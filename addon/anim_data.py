@@ -273,8 +273,10 @@ _VECTOR_FIELDS = ("co", "handle_left", "handle_right")
 _ENUM_FIELDS = ("interpolation", "easing", "handle_left_type", "handle_right_type")
 
 
-def read_keys(fcurve: bpy.types.FCurve) -> Keys:
-    """Every key of ``fcurve`` as float64/int/bool arrays, in one ``foreach_get`` per attribute."""
+def read_keys(fcurve: bpy.types.FCurve, skip: tuple[str, ...] = ()) -> Keys:
+    """Every key of ``fcurve`` as float64/int/bool arrays, in one ``foreach_get`` per attribute.
+    The enum and selection attributes named in ``skip`` are not read (each read is a pass over
+    every key): they come back zero, for a caller that neither uses nor writes them."""
     points = fcurve.keyframe_points
     count = len(points)
     vectors = {}
@@ -284,11 +286,12 @@ def read_keys(fcurve: bpy.types.FCurve) -> Keys:
         vectors[name] = buffer.reshape(count, 2).astype(np.float64)
     enums = {}
     for name in _ENUM_FIELDS:
-        buffer = np.empty(count, dtype=np.int32)
-        points.foreach_get(name, buffer)
-        enums[name] = buffer
-    select = np.empty(count, dtype=bool)
-    points.foreach_get("select_control_point", select)
+        enums[name] = np.zeros(count, dtype=np.int32)
+        if name not in skip:
+            points.foreach_get(name, enums[name])
+    select = np.zeros(count, dtype=bool)
+    if "select" not in skip:
+        points.foreach_get("select_control_point", select)
     return Keys(select=select, **vectors, **enums)
 
 
@@ -307,11 +310,14 @@ def read_shape(fcurve: bpy.types.FCurve) -> tuple[np.ndarray, np.ndarray, np.nda
     return (*vectors, interpolation)
 
 
-def write_keys(fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bool = True) -> None:
+def write_keys(
+    fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bool = True, unread: tuple[str, ...] = ()
+) -> None:
     """Make ``fcurve``'s keys ``keys``, given that they are ``before`` now (as read_keys gave them).
 
-    Only attributes that differ are written (each costs a pass over every key).  Handle types go
-    in with the handles, before ``update()``, so FREE and ALIGNED handles survive it; ``update()``
+    Only attributes that differ are written (each costs a pass over every key), never those
+    ``unread`` (read_keys' ``skip``: the caller keeps them as they are).  Handle types go in with
+    the handles, before ``update()``, so FREE and ALIGNED handles survive it; ``update()``
     (sorting, and recomputing automatic handles against moved neighbours) runs only when keys
     were added or moved.  ``selection=False`` keeps the user's key selection as it is.
     """
@@ -322,8 +328,11 @@ def write_keys(fcurve: bpy.types.FCurve, keys: Keys, before: Keys, selection: bo
     if extra:
         points.add(extra)
 
+    if extra and unread:
+        raise ValueError(f"keys: adding keys needs every attribute read, not {', '.join(unread)}")
+
     def changed(name: str) -> bool:
-        return bool(extra) or not np.array_equal(getattr(keys, name), getattr(before, name))
+        return name not in unread and (bool(extra) or not np.array_equal(getattr(keys, name), getattr(before, name)))
 
     for name in _VECTOR_FIELDS:
         if changed(name):

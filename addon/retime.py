@@ -18,7 +18,7 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
 
 from . import anim_data, preset_library, progress, retime_modifiers, retime_scene
 from .core import timing
-from .core.interpolation import INTERPOLATION_ELASTIC, Keys
+from .core.interpolation import INTERPOLATION_ELASTIC, INTERPOLATION_SINE, Keys
 
 SCOPES = (
     ("AUTO", "Auto", "Selected keys in an animation editor; the selected objects' animation elsewhere"),
@@ -90,6 +90,8 @@ class _Work:
     legacy_noise: int = 0
     affine: bool = True
     scene: retime_scene.ScenePlan | None = None
+    unread: tuple[str, ...] = ()
+    """The key attributes the curves were read without (never written back)."""
 
 
 #: The progress cursor moves on every this many curves planned.
@@ -138,10 +140,13 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
         clocks: dict[tuple[float, float], timing.TimeMap] = {}
         measured: list[tuple[Keys, Keys, timing.TimeMap]] = []
+        # What a retime never needs is never read: the selection of whole curves, and the easing
+        # unless measuring evaluates Sine segments (read below where there are any).
+        work.unread = (("select",) if whole_curves else ()) + ("easing",)
         for index, fcurve in enumerate(curves.fcurves):
             if index % _PROGRESS_CURVES == 0:
                 update(index)
-            before = anim_data.read_keys(fcurve)
+            before = anim_data.read_keys(fcurve, work.unread)
             moving = np.ones(len(before.co), dtype=bool) if whole_curves else before.select
             if not moving.any():
                 continue
@@ -155,6 +160,10 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
                 mapped = timing.retime_keys(before, curve_map, moving)
                 snapped = _snap(mapped, snap, collisions, moving, clock)
                 if whole_curves and self.measure:
+                    if (before.interpolation == INTERPOLATION_SINE).any():
+                        easing = np.empty(len(before.co), dtype=np.int32)
+                        fcurve.keyframe_points.foreach_get("easing", easing)
+                        before.easing[:] = snapped.keys.easing[:] = easing
                     measured.append((before, snapped.keys, curve_map))
                 if (before.interpolation == INTERPOLATION_ELASTIC).any():
                     # An elastic key's period is in frames: it stretches with its segment.
@@ -218,7 +227,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
                 return {"CANCELLED"}
             update(len(curves.fcurves))
             for fcurve, before, after in work.curves:
-                anim_data.write_keys(fcurve, after, before, selection=False)
+                anim_data.write_keys(fcurve, after, before, selection=False, unread=work.unread)
             for fcurve, periods in work.periods:
                 fcurve.keyframe_points.foreach_set("period", periods.astype(np.float32))
             retime_modifiers.write(work.modifiers)

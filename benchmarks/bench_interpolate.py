@@ -49,6 +49,14 @@ def keyed_object(keyrig, curves: int, keys: int) -> bpy.types.Object:
     return holder
 
 
+def shapes(keyrig):
+    """For each of SHAPES, a fresh file keyed that way: yields (keys per curve, its F-curves)."""
+    for curves, keys in SHAPES:
+        bpy.ops.wm.read_homefile(use_empty=True)
+        holder = keyed_object(keyrig, curves, keys)
+        yield keys, keyrig.anim_data.assigned_action(holder)[1]
+
+
 def graph_editor_override() -> dict:
     area = bpy.context.window.screen.areas[0]
     area.type = "GRAPH_EDITOR"
@@ -123,10 +131,7 @@ def _panel_redraw(keyrig) -> None:
 
 def run() -> None:
     keyrig = installed_keyrig()
-    for curves, keys in SHAPES:
-        bpy.ops.wm.read_homefile(use_empty=True)
-        holder = keyed_object(keyrig, curves, keys)
-        _, fcurves, _ = keyrig.anim_data.assigned_action(holder)
+    for keys, fcurves in shapes(keyrig):
         print(f"interpolate, {len(fcurves)} F-curves x {keys} keys, all selected in the Graph Editor, "
               f"median of {REPEAT}")
         with bpy.context.temp_override(**graph_editor_override()):
@@ -139,8 +144,8 @@ def run() -> None:
                 first, again = _applications(mode)
                 print_ratio(f"keyrig.interpolate({mode}), first", first, "native", native, TARGET)
                 print_ratio(f"keyrig.interpolate({mode}), again", again, "native", native, TARGET)
-        if curves == SHAPES[0][0]:
-            sample = fcurves[: curves // 10]
+        if len(fcurves) == SHAPES[0][0]:
+            sample = fcurves[: len(fcurves) // 10]
             loop = median_seconds(lambda: _python_loop(sample), repeat=3) * 10
             print_ratio("per-key Python loop (Catmull-Rom, scaled)", loop, "native", native)
     _panel_redraw(keyrig)

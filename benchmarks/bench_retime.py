@@ -11,7 +11,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from bench_interpolate import SHAPES, keyed_object
+from bench_interpolate import shapes
 from installed import keyrig as installed_keyrig
 from timing import median_seconds, print_ratio
 
@@ -49,10 +49,7 @@ def _alternating(forward, backward):
 
 def run() -> None:
     keyrig = installed_keyrig()
-    for curves, keys in SHAPES:
-        bpy.ops.wm.read_homefile(use_empty=True)
-        holder = keyed_object(keyrig, curves, keys)
-        _, fcurves, _ = keyrig.anim_data.assigned_action(holder)
+    for keys, fcurves in shapes(keyrig):
         print(f"retime, {len(fcurves)} F-curves x {keys} keys, every key, median of {REPEAT}")
         floor = median_seconds(lambda: _floor(fcurves), repeat=REPEAT)
         print_ratio("retime floor (read + write co and handles)", floor, "floor", floor)

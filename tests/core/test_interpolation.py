@@ -1168,14 +1168,18 @@ MANY_CASES = MODE_CASES + [("NATURAL", ip.Options(natural_end="PERIODIC"))]
 MANY_IDS = MODE_IDS + ["NATURAL-PERIODIC"]
 
 
+def stack_everything(monkeypatch) -> None:
+    """Stacks of any size, split into chunks: the results must not depend on how curves stack."""
+    monkeypatch.setattr(planners, "_NATURAL_STACK_CURVES", 1)
+    monkeypatch.setattr(planners, "_LOCAL_STACK_KEYS", 40)
+    monkeypatch.setattr(planners, "_NATURAL_STACK_KEYS", 40)
+
+
 @pytest.mark.parametrize(("mode", "options"), MANY_CASES, ids=MANY_IDS)
 @pytest.mark.parametrize("stacking", ["default", "every-stack-size"])
 def test_plan_many_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
     if stacking == "every-stack-size":
-        # Stacks of any size, split into chunks: the results must not depend on how curves stack.
-        monkeypatch.setattr(planners, "_NATURAL_STACK_CURVES", 1)
-        monkeypatch.setattr(planners, "_LOCAL_STACK_KEYS", 40)
-        monkeypatch.setattr(planners, "_NATURAL_STACK_KEYS", 40)
+        stack_everything(monkeypatch)
     for seed in (0, 1):
         curves = mixed_curves(seed)
         pristine = [keys.copy() for keys in curves]
@@ -1209,9 +1213,7 @@ def whole_curves(seed):
 @pytest.mark.parametrize("stacking", ["default", "every-stack-size"])
 def test_plan_whole_is_plan_for_every_curve_bit_for_bit(mode, options, stacking, monkeypatch):
     if stacking == "every-stack-size":
-        monkeypatch.setattr(planners, "_NATURAL_STACK_CURVES", 1)
-        monkeypatch.setattr(planners, "_LOCAL_STACK_KEYS", 40)
-        monkeypatch.setattr(planners, "_NATURAL_STACK_KEYS", 40)
+        stack_everything(monkeypatch)
     for seed in (0, 1):
         curves, co, offsets = whole_curves(seed)
         pristine = co.copy()
