@@ -266,8 +266,12 @@ def _laid_out(curves: tuple[Keys, ...]) -> Keys:
 
 
 def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> timing.SnapResult:
-    """Snap to whole scene frames: a strip's keys in tweak mode are snapped where they show."""
-    if clock is None or snap == "KEEP":
+    """Snap to whole scene frames: a strip's keys in tweak mode are snapped where they show.
+    Keeping sub-frames keeps retime_keys' fresh keys as they are (snap_keys would copy them to
+    count sub-frame keys, which only collisions="KEEP_SUBFRAME" reports, under SNAP)."""
+    if snap == "KEEP":
+        return timing.SnapResult(keys, 0, 0)
+    if clock is None:
         return timing.snap_keys(keys, snap, collisions, moving)
     scale, offset = clock
     if scale <= 0:
