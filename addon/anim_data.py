@@ -359,6 +359,62 @@ def read_co(fcurves: list[bpy.types.FCurve]) -> tuple[np.ndarray, np.ndarray]:
     return buffer.reshape(-1, 2).astype(np.float64), offsets
 
 
+def read_laid_out(fcurves: list[bpy.types.FCurve], skip: tuple[str, ...] = ()) -> tuple[Keys, np.ndarray]:
+    """Every key of ``fcurves`` laid end to end, as read_keys reads one curve (``skip`` alike):
+    ``(keys, offsets)``, curve c at rows ``offsets[c]:offsets[c + 1]``; one ``foreach_get`` per
+    curve and attribute."""
+    collections = [fcurve.keyframe_points for fcurve in fcurves]
+    offsets = np.zeros(len(collections) + 1, dtype=np.int64)
+    np.cumsum([len(points) for points in collections], out=offsets[1:])
+    count = int(offsets[-1])
+    bounds = offsets.tolist()
+    vectors = {}
+    for name in _VECTOR_FIELDS:
+        buffer = np.empty(2 * count, dtype=np.float32)
+        for points, start, end in zip(collections, bounds, bounds[1:]):
+            points.foreach_get(name, buffer[2 * start:2 * end])
+        vectors[name] = buffer.reshape(count, 2).astype(np.float64)
+    enums = {}
+    for name in _ENUM_FIELDS:
+        enums[name] = np.zeros(count, dtype=np.int32)
+        if name not in skip:
+            for points, start, end in zip(collections, bounds, bounds[1:]):
+                points.foreach_get(name, enums[name][start:end])
+    select = np.zeros(count, dtype=bool)
+    if "select" not in skip:
+        for points, start, end in zip(collections, bounds, bounds[1:]):
+            points.foreach_get("select_control_point", select[start:end])
+    return Keys(select=select, **vectors, **enums), offsets
+
+
+def write_laid_out(fcurves: list[bpy.types.FCurve], keys: Keys, before: Keys, offsets: np.ndarray,
+                   unread: tuple[str, ...] = ()) -> None:
+    """write_keys of curves laid end to end (as read_laid_out gave them) with as many keys as
+    before: every attribute that differs anywhere, on the curves where it differs, never those
+    ``unread``; then ``update()`` on the curves whose keys moved."""
+    collections = [fcurve.keyframe_points for fcurve in fcurves]
+    bounds = offsets.tolist()
+    starts = np.minimum(offsets[:-1], max(len(keys.co) - 1, 0))
+    moved = None
+    for name in _VECTOR_FIELDS + _ENUM_FIELDS:
+        if name in unread:
+            continue
+        new, old = getattr(keys, name), getattr(before, name)
+        differs = new != old if new.ndim == 1 else (new != old).any(axis=1)
+        if not differs.any():
+            continue
+        curves = np.logical_or.reduceat(differs, starts) & (np.diff(offsets) > 0)
+        if name == "co":
+            moved = curves
+        flat = new.astype(np.float32 if new.ndim == 2 else np.int32).ravel()
+        width = 2 if new.ndim == 2 else 1
+        for curve in np.flatnonzero(curves).tolist():
+            collections[curve].foreach_set(name, flat[width * bounds[curve]:width * bounds[curve + 1]])
+    if moved is not None:
+        for curve in np.flatnonzero(moved).tolist():
+            fcurves[curve].update()
+
+
 def read_selection(fcurves: list[bpy.types.FCurve], offsets: np.ndarray) -> np.ndarray:
     """Every key's ``select_control_point``, laid end to end as read_co lays out the keys."""
     select = np.empty(int(offsets[-1]), dtype=bool)

@@ -92,6 +92,19 @@ class _Work:
     scene: retime_scene.ScenePlan | None = None
     unread: tuple[str, ...] = ()
     """The key attributes the curves were read without (never written back)."""
+    together: list[bpy.types.FCurve] = field(default_factory=list)
+    """Curves retimed together (timing.retime_laid_out): their keys laid end to end in
+    ``together_keys`` (before, after) at ``together_offsets``."""
+    together_keys: tuple[Keys, Keys] | None = None
+    together_offsets: np.ndarray | None = None
+
+    def fcurves(self) -> list[bpy.types.FCurve]:
+        """Every F-curve this run retimes."""
+        return self.together + [fcurve for fcurve, _, _ in self.curves]
+
+    def keys(self) -> int:
+        together = len(self.together_keys[0].co) if self.together_keys else 0
+        return together + sum(len(before.co) for _, before, _ in self.curves)
 
 
 #: The progress cursor moves on every this many curves planned.
@@ -139,13 +152,15 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         snap = "KEEP" if self.subframes == "KEEP" else "SNAP"
         collisions = "KEEP_SUBFRAME" if self.subframes == "SNAP_KEEP_COLLIDING" else "REFUSE"
         clocks: dict[tuple[float, float], timing.TimeMap] = {}
-        measured: list[tuple[Keys, Keys, timing.TimeMap]] = []
+        measured: list[tuple[Keys, Keys, np.ndarray, list[timing.TimeMap]]] = []
         # What a retime never needs is never read: the selection of whole curves, and the easing
         # unless measuring evaluates Sine segments (read below where there are any).
         work.unread = (("select",) if whole_curves else ()) + ("easing",)
-        for index, fcurve in enumerate(curves.fcurves):
+        one_by_one = self._plan_together(work, curves, time_map, snap, measured)
+        update(len(work.together))
+        for index, fcurve in enumerate(one_by_one):
             if index % _PROGRESS_CURVES == 0:
-                update(index)
+                update(len(work.together) + index)
             before = anim_data.read_keys(fcurve, work.unread)
             moving = np.ones(len(before.co), dtype=bool) if whole_curves else before.select
             if not moving.any():
@@ -164,7 +179,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
                         easing = np.empty(len(before.co), dtype=np.int32)
                         fcurve.keyframe_points.foreach_get("easing", easing)
                         before.easing[:] = snapped.keys.easing[:] = easing
-                    measured.append((before, snapped.keys, curve_map))
+                    measured.append((before, snapped.keys, np.array([0, len(before.co)]), [curve_map]))
                 if (before.interpolation == INTERPOLATION_ELASTIC).any():
                     # An elastic key's period is in frames: it stretches with its segment.
                     periods = np.empty(len(before.co), dtype=np.float32)
@@ -180,15 +195,52 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             work.modified_curves += bool(writes)
             work.legacy_noise += whole_curves and any(map(retime_modifiers.legacy_noise, fcurve.modifiers))
             work.curves.append((fcurve, before, snapped.keys))
-        if measured:
+        for before, after, offsets, maps in measured:
             # Against the exact composition v(f⁻¹(t)), which only holds for whole curves: every
             # curve's samples in one evaluation.
-            befores, afters, maps = zip(*measured)
-            offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in befores])])
-            deviations, unmeasured = timing.max_deviations(_laid_out(befores), _laid_out(afters), offsets, maps)
-            work.deviation = float(deviations.max(initial=0.0))
-            work.unmeasured = int(unmeasured.sum())
+            deviations, unmeasured = timing.max_deviations(before, after, offsets, maps)
+            work.deviation = max(work.deviation, float(deviations.max(initial=0.0)))
+            work.unmeasured += int(unmeasured.sum())
         return work
+
+    def _plan_together(self, work: _Work, curves: anim_data.CurveSet, time_map: timing.TimeMap, snap: str,
+                       measured: list) -> list[bpy.types.FCurve]:
+        """Retime in one pass (timing.retime_laid_out) the whole curves that need nothing of their
+        own: no NLA clock, no modifiers, no Elastic keys, sub-frames kept.  Returns the curves left
+        to retime one by one, in order: all of them when the pass refuses (one by one, the first
+        bad curve is then found and named)."""
+        if not work.whole_curves or snap != "KEEP":
+            return list(curves.fcurves)
+        chosen = [fcurve for fcurve in curves.fcurves
+                  if fcurve.as_pointer() not in curves.clocks and not len(fcurve.modifiers)]
+        before, offsets = anim_data.read_laid_out(chosen, work.unread)
+        curve_of_key = np.repeat(np.arange(len(chosen)), np.diff(offsets))
+        elastic = np.zeros(len(chosen), dtype=bool)
+        elastic[curve_of_key[before.interpolation == INTERPOLATION_ELASTIC]] = True
+        empty = np.diff(offsets) == 0
+        if elastic.any() or empty.any():
+            keep = ~elastic & ~empty
+            rows = keep[curve_of_key]
+            before = Keys(**{field.name: getattr(before, field.name)[rows] for field in dataclasses.fields(Keys)})
+            chosen = [fcurve for fcurve, kept in zip(chosen, keep.tolist()) if kept]
+            offsets = np.concatenate([[0], np.cumsum(np.diff(offsets)[keep])])
+        if not chosen:
+            return list(curves.fcurves)
+        try:
+            after = timing.retime_laid_out(before, offsets, time_map)
+        except ValueError:
+            return list(curves.fcurves)
+        if self.measure:
+            sine = before.interpolation == INTERPOLATION_SINE
+            if sine.any():
+                bounds = offsets.tolist()
+                for curve in np.unique(np.repeat(np.arange(len(chosen)), np.diff(offsets))[sine]).tolist():
+                    chosen[curve].keyframe_points.foreach_get("easing", before.easing[bounds[curve]:bounds[curve + 1]])
+                after.easing[:] = before.easing
+            measured.append((before, after, offsets, [time_map] * len(chosen)))
+        work.together, work.together_keys, work.together_offsets = chosen, (before, after), offsets
+        done = {fcurve.as_pointer() for fcurve in chosen}
+        return [fcurve for fcurve in curves.fcurves if fcurve.as_pointer() not in done]
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         if not self.apply_preset():
@@ -215,17 +267,20 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             try:
                 work = self._plan(curves, whole_curves, time_map, update)
                 if whole_scene:
-                    retimed = {fcurve.as_pointer() for fcurve, _, _ in work.curves}
+                    retimed = {fcurve.as_pointer() for fcurve in work.fcurves()}
                     work.scene = retime_scene.plan(context.scene, time_map, self.retime_scene_rate(), self.exclude, retimed)
                     work.curves += work.scene.curves
             except ValueError as error:
                 self.report({"ERROR"}, f"{error}; nothing was changed")
                 return {"CANCELLED"}
-            if not work.curves and not whole_scene:
+            if not work.fcurves() and not whole_scene:
                 skipped = curves.skipped_text()
                 self.report({"ERROR"}, "No keys to retime" + (f" ({skipped})" if skipped else ""))
                 return {"CANCELLED"}
             update(len(curves.fcurves))
+            if work.together:
+                anim_data.write_laid_out(work.together, work.together_keys[1], work.together_keys[0],
+                                         work.together_offsets, unread=work.unread)
             for fcurve, before, after in work.curves:
                 anim_data.write_keys(fcurve, after, before, selection=False, unread=work.unread)
             for fcurve, periods in work.periods:
@@ -233,13 +288,13 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             retime_modifiers.write(work.modifiers)
             if work.scene is not None:
                 retime_scene.write(context.scene, work.scene)
-        anim_data.tag_changed({fcurve.id_data for fcurve, _, _ in work.curves})
+        anim_data.tag_changed({fcurve.id_data for fcurve in work.fcurves()})
         self.report({"INFO"}, self._summary(work, curves.skipped_text()))
         return {"FINISHED"}
 
     def _summary(self, work: _Work, skipped: str) -> str:
-        keys = sum(len(before.co) for _, before, _ in work.curves)
-        message = f"Retimed {keys} keys on {len(work.curves)} F-curve{'s' if len(work.curves) != 1 else ''}"
+        count = len(work.fcurves())
+        message = f"Retimed {work.keys()} keys on {count} F-curve{'s' if count != 1 else ''}"
         if work.scene is not None and work.scene.strip_count():
             count = work.scene.strip_count()
             message += f" and {count} NLA strip{'s' if count != 1 else ''}"
@@ -257,12 +312,6 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
         return message + (f"; {skipped}" if skipped else "")
-
-
-def _laid_out(curves: tuple[Keys, ...]) -> Keys:
-    """Curves' keys end to end (timing.max_deviations takes many curves so)."""
-    return Keys(**{field.name: np.concatenate([getattr(keys, field.name) for keys in curves])
-                   for field in dataclasses.fields(Keys)})
 
 
 def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> timing.SnapResult:

@@ -586,9 +586,10 @@ class SpeedRamp(_PiecewiseLinearMap):
 MAX_FRAME = 2**24
 
 
-def _check_spacing(frames: np.ndarray, new_frames: np.ndarray) -> None:
+def _check_spacing(frames: np.ndarray, new_frames: np.ndarray, seams: np.ndarray | None = None) -> None:
     """Refuse new frames beyond ±MAX_FRAME, or that Blender would merge (closer than
-    KEY_MERGE_DISTANCE), or that float32, as Blender stores them, would merge or leave that close."""
+    KEY_MERGE_DISTANCE), or that float32, as Blender stores them, would merge or leave that close.
+    ``seams`` (n − 1,) marks the gaps between curves laid end to end: no gaps between keys."""
     beyond = np.abs(new_frames) > MAX_FRAME
     if np.any(beyond):
         k = int(np.argmax(beyond))
@@ -599,6 +600,8 @@ def _check_spacing(frames: np.ndarray, new_frames: np.ndarray) -> None:
     gaps = np.diff(new_frames)
     stored_gaps = np.diff(new_frames.astype(np.float32).astype(float))
     limit = interpolation.KEY_MERGE_DISTANCE
+    if seams is not None:
+        gaps[seams] = stored_gaps[seams] = np.inf
     for gap, why in (
         (gaps, ""),
         (stored_gaps, " once stored as float32 like Blender does (large frames step coarsely)"),
@@ -670,16 +673,44 @@ def retime_keys(
     `moving` for those arguments."""
     out = _keys(keys)
     time_map = _time_map(time_map)
-    moving = _moving(moving, len(out.co))
+    _retime(out, time_map, _moving(moving, len(out.co)))
+    return out
+
+
+def retime_laid_out(keys: interpolation.Keys, offsets: npt.ArrayLike, time_map: TimeMap) -> interpolation.Keys:
+    """retime_keys of every key of many curves at once: ``keys`` hold them laid end to end (curve
+    c at rows ``offsets[c]:offsets[c + 1]``); the result is laid out alike, each curve as
+    retime_keys(its keys, time_map) makes it. ValueError naming `keys` as retime_keys does (but
+    not the curve: the caller retimes the curves one by one to find it), or the bad argument."""
+    offsets = np.asarray(offsets)
+    if offsets.ndim != 1 or len(offsets) < 1 or not np.issubdtype(offsets.dtype, np.integer) \
+            or offsets[0] != 0 or np.any(np.diff(offsets) < 0):
+        raise ValueError("offsets must rise from 0: each curve's first row, then the number of keys")
+    out = _laid_out(keys, offsets, "keys").copy()
+    for name in ("co", "handle_left", "handle_right"):
+        setattr(out, name, np.asarray(getattr(out, name), dtype=float))
+    seams = np.zeros(max(len(out.co) - 1, 0), dtype=bool)
+    inner = offsets[1:-1]
+    seams[inner[(inner > 0) & (inner < len(out.co))] - 1] = True
+    _retime(out, _time_map(time_map), np.ones(len(out.co), dtype=bool), seams)
+    return out
+
+
+def _retime(out: interpolation.Keys, time_map: TimeMap, moving: np.ndarray, seams: np.ndarray | None = None) -> None:
+    """retime_keys on ``out`` in place (validated float64 keys), curves laid end to end meeting
+    at ``seams`` (see _check_spacing)."""
     # Whole curves (the common case) index by slice: views, not boolean-mask copies.
     rows = slice(None) if moving.all() else moving
     frames = out.co[:, 0].copy()
     old, new = frames[rows], time_map(frames[rows])
     new_frames = frames.copy()
     new_frames[rows] = new
-    _check_spacing(frames, new_frames)
+    _check_spacing(frames, new_frames, seams)
     left, right = time_map._sides(old)
     crossing_before = out.handle_right[:-1, 0] > out.handle_left[1:, 0]
+    if seams is not None:
+        # A seam is no segment: counted as crossing already, it is never "newly" crossing.
+        crossing_before |= seams
     out.co[rows, 0] = new
     out.handle_left[rows, 0] = new + left * (out.handle_left[rows, 0] - old)
     out.handle_right[rows, 0] = new + right * (out.handle_right[rows, 0] - old)
@@ -693,7 +724,6 @@ def retime_keys(
         types[vector | (broken & aligned)] = interpolation.HANDLE_FREE
         all_types[rows] = types
     _meet_new_overlaps(out, crossing_before, moving)
-    return out
 
 
 class KeyCollision(ValueError):
@@ -797,6 +827,14 @@ _SEGMENT_SAMPLES = 128
 _SEGMENT_SAMPLES_MIN = 5
 
 
+#: A curve whose every segment may deviate is sampled evenly, at most this many samples a segment:
+#: the deviation there is a bump vanishing at both keys, whose largest value 8 samples catch to
+#: well under 1 % (a short curve would otherwise take all of max_deviation's samples).
+_EVEN_SAMPLES = 8
+#: max_deviations evaluates this many samples at a time.
+_EVALUATION_CHUNK = 1 << 20
+
+
 def max_deviation(
     before: interpolation.Keys,
     after: interpolation.Keys,
@@ -804,8 +842,9 @@ def max_deviation(
     samples: int = 2000,
 ) -> float:
     """max |after(t′) − before(f⁻¹(t′))| over `samples` evenly spaced new frames t′ from the first
-    to the last key of `after` (spread over the segments the retime cannot reproduce exactly, at
-    most _SEGMENT_SAMPLES on each, when the map says which those are), plus its key frames, both
+    to the last key of `after` (at most _EVEN_SAMPLES a segment; spread over the segments the
+    retime cannot reproduce exactly, at most _SEGMENT_SAMPLES on each, when the map says which
+    those are), plus its key frames, both
     curves evaluated by interpolation.evaluate. A lone key (or none) is the whole curve: the
     result is its value's change, 0 for a retime. Samples within interpolation.KEY_SNAP of a key
     of either curve (in new frames) are skipped: there Blender shows the key's own value, an
@@ -899,12 +938,14 @@ def max_deviations(
     every = (inexact_count == lengths - 1) & (lengths >= 2)
     new_frames = after.co[:, 0]
     grids, grid_curves = [], []
-    # Every segment inexact: samples evenly over the whole curve.
+    # Every segment inexact: samples evenly over the whole curve, at most _EVEN_SAMPLES a segment.
     whole = np.flatnonzero(every)
-    if len(whole):
-        grids.append(np.linspace(new_frames[offsets[whole]], new_frames[offsets[whole + 1] - 1], int(samples),
+    even = np.minimum(int(samples), np.maximum(2, _EVEN_SAMPLES * (lengths[whole] - 1)))
+    for count in np.unique(even).tolist():
+        chosen = whole[even == count]
+        grids.append(np.linspace(new_frames[offsets[chosen]], new_frames[offsets[chosen + 1] - 1], count,
                                  axis=-1).ravel())
-        grid_curves.append(np.repeat(whole, int(samples)))
+        grid_curves.append(np.repeat(chosen, count))
     # Otherwise spread over the inexact segments, the others checked at their keys only.
     spread = np.flatnonzero(inexact & ~every[curve_of_segment])
     per_segment = np.minimum(_SEGMENT_SAMPLES, np.maximum(
@@ -935,11 +976,15 @@ def max_deviations(
     for time_map, members in groups.values():
         of_map = members[frame_curve]
         old[of_map] = time_map.inverse(frames[of_map])
-    difference = np.abs(
-        interpolation.evaluate_many(sides[1], offsets, frames, frame_curve)
-        - interpolation.evaluate_many(sides[0], offsets, old, frame_curve)
-    )
-    np.maximum.at(deviation, frame_curve, difference)
+    # In chunks: a whole shot's samples at once would make every temporary array far larger than
+    # the processor's caches (and slower per sample).
+    for start in range(0, len(frames), _EVALUATION_CHUNK):
+        chunk = slice(start, start + _EVALUATION_CHUNK)
+        difference = np.abs(
+            interpolation.evaluate_many(sides[1], offsets, frames[chunk], frame_curve[chunk])
+            - interpolation.evaluate_many(sides[0], offsets, old[chunk], frame_curve[chunk])
+        )
+        np.maximum.at(deviation, frame_curve[chunk], difference)
     return deviation, unmeasured
 
 

@@ -937,3 +937,43 @@ def test_max_deviations_refuses_bad_arguments_naming_them() -> None:
     assert deviations.tolist() == [0.0, 0.0]
     with pytest.raises(ValueError, match="before: frames must be strictly increasing"):
         timing.max_deviations(twice, twice, [0, 2 * count], [affine])
+
+
+@pytest.mark.parametrize("time_map", [timing.PinMap(PINS), timing.SpeedRamp(RAMP), timing.FrameRateMap(24, 25)],
+                         ids=["pins", "ramp", "fps"])
+def test_retime_laid_out_is_retime_keys_of_each_curve_bit_for_bit(time_map) -> None:
+    rng = np.random.default_rng(8)
+    curves = []
+    for count in (1, 2, 9, 40, 9, 3):
+        frames = -2.0 + np.cumsum(rng.uniform(0.5, 3.0, count))
+        if count == 1:
+            keys = interpolation.Keys(**{name: getattr(catmull_rom(), name)[:1] for name in KEY_FIELDS})
+        else:
+            keys = catmull_rom(frames, rng.normal(0.0, 2.0, count))
+        keys.handle_left_type[:] = rng.choice([0, 1, 2, 3, 4], count)
+        keys.handle_right_type[:] = rng.choice([0, 1, 2, 3, 4], count)
+        # Long handles, so that the retime makes some of them cross.
+        keys.handle_right[:, 0] = keys.co[:, 0] + rng.uniform(0.1, 1.4, count)
+        curves.append(keys)
+    offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in curves])])
+    together = timing.retime_laid_out(laid_out(curves), offsets, time_map)
+    for index, keys in enumerate(curves):
+        alone = timing.retime_keys(keys, time_map)
+        rows = slice(offsets[index], offsets[index + 1])
+        for name in KEY_FIELDS:
+            assert getattr(together, name)[rows].tobytes() == getattr(alone, name).tobytes(), (index, name)
+
+
+def test_retime_laid_out_refuses_what_retime_keys_refuses() -> None:
+    squeeze = timing.AffineMap(0.001)
+    keys = catmull_rom()
+    with pytest.raises(ValueError, match="would land at frames .* closer than"):
+        timing.retime_laid_out(laid_out([keys, keys]), [0, len(keys.co), 2 * len(keys.co)], squeeze)
+    # The seam between two curves is no gap between keys: each curve alone retimes fine.
+    spread = timing.AffineMap(2.0)
+    twice = timing.retime_laid_out(laid_out([keys, keys]), [0, len(keys.co), 2 * len(keys.co)], spread)
+    assert twice.co[: len(keys.co)].tobytes() == timing.retime_keys(keys, spread).co.tobytes()
+    with pytest.raises(ValueError, match="offsets must rise"):
+        timing.retime_laid_out(keys, [0, 5, 3, len(keys.co)], spread)
+    with pytest.raises(ValueError, match="keys: frames must be strictly increasing within each curve"):
+        timing.retime_laid_out(laid_out([keys, keys]), [0, 2 * len(keys.co)], spread)
