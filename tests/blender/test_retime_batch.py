@@ -9,7 +9,6 @@ switched off, and every attribute of every key must match, as must the report.
 from __future__ import annotations
 
 import bpy
-import numpy as np
 import pytest
 
 from test_interpolate import snapshot
