@@ -682,16 +682,11 @@ def retime_laid_out(keys: interpolation.Keys, offsets: npt.ArrayLike, time_map: 
     c at rows ``offsets[c]:offsets[c + 1]``); the result is laid out alike, each curve as
     retime_keys(its keys, time_map) makes it. ValueError naming `keys` as retime_keys does (but
     not the curve: the caller retimes the curves one by one to find it), or the bad argument."""
-    offsets = np.asarray(offsets)
-    if offsets.ndim != 1 or len(offsets) < 1 or not np.issubdtype(offsets.dtype, np.integer) \
-            or offsets[0] != 0 or np.any(np.diff(offsets) < 0):
-        raise ValueError("offsets must rise from 0: each curve's first row, then the number of keys")
-    out = _laid_out(keys, offsets, "keys").copy()
+    offsets = _offsets(offsets)
+    keys, seams = _laid_out(keys, offsets, "keys")
+    out = keys.copy()
     for name in ("co", "handle_left", "handle_right"):
         setattr(out, name, np.asarray(getattr(out, name), dtype=float))
-    seams = np.zeros(max(len(out.co) - 1, 0), dtype=bool)
-    inner = offsets[1:-1]
-    seams[inner[(inner > 0) & (inner < len(out.co))] - 1] = True
     _retime(out, _time_map(time_map), np.ones(len(out.co), dtype=bool), seams)
     return out
 
@@ -860,9 +855,19 @@ def max_deviation(
     return float(deviations[0])
 
 
-def _laid_out(keys: object, offsets: np.ndarray, name: str) -> interpolation.Keys:
+def _offsets(offsets: npt.ArrayLike) -> np.ndarray:
+    """Curves' offsets (each curve's first row, then the number of keys), checked."""
+    offsets = np.asarray(offsets)
+    if offsets.ndim != 1 or len(offsets) < 1 or not np.issubdtype(offsets.dtype, np.integer) \
+            or offsets[0] != 0 or np.any(np.diff(offsets) < 0):
+        raise ValueError("offsets must rise from 0: each curve's first row, then the number of keys")
+    return offsets
+
+
+def _laid_out(keys: object, offsets: np.ndarray, name: str) -> tuple[interpolation.Keys, np.ndarray]:
     """``keys`` of many curves laid end to end, checked as _keys checks one curve (frames
-    increasing within each curve); ValueError naming ``name``."""
+    increasing within each curve), and their seams (interpolation.data.curve_seams);
+    ValueError naming ``name``."""
     if not isinstance(keys, interpolation.Keys):
         raise ValueError(f"{name} must be an interpolation.Keys, got {type(keys).__name__}")
     count = len(keys.co)
@@ -873,11 +878,10 @@ def _laid_out(keys: object, offsets: np.ndarray, name: str) -> interpolation.Key
         if array.shape != (count, 2) or not np.isfinite(array).all():
             raise ValueError(f"{name}: {field} must be finite, shape ({count}, 2)")
     steps = np.diff(np.asarray(keys.co, dtype=float)[:, 0])
-    seams = np.zeros(len(steps), dtype=bool)
-    seams[offsets[1:-1][offsets[1:-1] > 0] - 1] = True
+    seams = interpolation.data.curve_seams(offsets, count)
     if np.any((steps <= 0) & ~seams):
         raise ValueError(f"{name}: frames must be strictly increasing within each curve")
-    return keys
+    return keys, seams
 
 
 def max_deviations(
@@ -894,11 +898,8 @@ def max_deviations(
     evaluated in one evaluate_many call per side. ValueError naming the bad argument."""
     if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
         raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
-    offsets = np.asarray(offsets)
-    if offsets.ndim != 1 or len(offsets) < 1 or not np.issubdtype(offsets.dtype, np.integer) \
-            or offsets[0] != 0 or np.any(np.diff(offsets) < 0):
-        raise ValueError("offsets must rise from 0: each curve's first row, then the number of keys")
-    before, after = _laid_out(before, offsets, "before"), _laid_out(after, offsets, "after")
+    offsets = _offsets(offsets)
+    (before, seams), (after, _) = _laid_out(before, offsets, "before"), _laid_out(after, offsets, "after")
     curves = len(offsets) - 1
     maps = [_time_map(time_map) for time_map in time_maps]
     if len(maps) != curves:
@@ -912,7 +913,7 @@ def max_deviations(
     if not np.any(lengths >= 2):
         return deviation, unmeasured
     curve_of_segment = curve_of_key[:-1]
-    segment = curve_of_segment == curve_of_key[1:]
+    segment = ~seams
     old_frames = before.co[:, 0]
     mapped = np.empty(len(old_frames))
     inexact = np.zeros(len(segment), dtype=bool)

@@ -977,3 +977,18 @@ def test_retime_laid_out_refuses_what_retime_keys_refuses() -> None:
         timing.retime_laid_out(keys, [0, 5, 3, len(keys.co)], spread)
     with pytest.raises(ValueError, match="keys: frames must be strictly increasing within each curve"):
         timing.retime_laid_out(laid_out([keys, keys]), [0, 2 * len(keys.co)], spread)
+
+
+def test_curves_without_keys_anywhere_in_the_layout_are_no_seams() -> None:
+    keys = catmull_rom()
+    count = len(keys.co)
+    affine = timing.AffineMap(2.0)
+    after = timing.retime_keys(keys, affine)
+    # Empty curves first, between and last: each curve is still judged on its own keys.
+    offsets = [0, 0, count, count, 2 * count, 2 * count]
+    deviations, unmeasured = timing.max_deviations(laid_out([keys, keys]), laid_out([after, after]), offsets,
+                                                   [affine] * 5)
+    assert deviations.tolist()[0::2] == [0.0, 0.0, 0.0] and max(deviations) <= 1e-12
+    assert unmeasured.tolist() == [0] * 5
+    together = timing.retime_laid_out(laid_out([keys, keys]), offsets, affine)
+    assert together.co.tobytes() == laid_out([after, after]).co.tobytes()

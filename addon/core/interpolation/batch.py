@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import planners
-from .data import INTERPOLATION_BEZIER, Options, _curves
+from .data import INTERPOLATION_BEZIER, Options, _curves, curve_seams
 from .sides import _curve_sides, _separate_handles
 
 #: The modes plan_whole plans: the cubic modes whose every key takes new sides.
@@ -42,9 +42,9 @@ class WholeCurves:
     """How many handles were shortened so as not to overlap a neighbour's in time."""
 
 
-def _checked_curves(co: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """float64 (N, 2) co and int offsets, or ValueError naming the argument and the first bad curve
-    (in the words plan() uses for it)."""
+def _checked_curves(co: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """float64 (N, 2) co, int offsets and the curves' seams (curve_seams), or ValueError naming the
+    argument and the first bad curve (in the words plan() uses for it)."""
     co = np.asarray(co, dtype=float)
     offsets = np.asarray(offsets)
     if co.ndim != 2 or co.shape[1] != 2:
@@ -60,8 +60,7 @@ def _checked_curves(co: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np
     # A curve is bad with fewer than 2 keys, a non-finite key, or a step that does not rise; the
     # steps across the curves' seams are no steps.
     curve_of_key = np.repeat(np.arange(len(lengths)), lengths)
-    seams = np.zeros(max(len(co) - 1, 0), dtype=bool)
-    seams[offsets[1:-1][(offsets[1:-1] > 0) & (offsets[1:-1] < len(co))] - 1] = True
+    seams = curve_seams(offsets, len(co))
     broken = lengths < 2
     broken[curve_of_key[bad]] = True
     broken[curve_of_key[:-1][~steps & ~seams]] = True
@@ -72,7 +71,7 @@ def _checked_curves(co: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np
             _curves(rows[:, 0], rows[:, 1], "keys", "keys")
         except ValueError as error:
             raise ValueError(f"co: curve {curve}: {error}") from None
-    return co, offsets
+    return co, offsets, seams
 
 
 def plan_whole(mode: str, co: np.ndarray, offsets: np.ndarray, options: Options | None = None) -> WholeCurves:
@@ -84,7 +83,7 @@ def plan_whole(mode: str, co: np.ndarray, offsets: np.ndarray, options: Options 
     options = planners._checked_options(mode, options)
     if mode not in WHOLE_MODES:
         raise ValueError(f"mode must be one of {', '.join(WHOLE_MODES)} for whole curves, got {mode!r}")
-    co, offsets = _checked_curves(co, offsets)
+    co, offsets, seams = _checked_curves(co, offsets)
     count = len(co)
     handle_left = np.empty((count, 2))
     handle_right = np.empty((count, 2))
@@ -119,8 +118,6 @@ def plan_whole(mode: str, co: np.ndarray, offsets: np.ndarray, options: Options 
         co=co, offsets=offsets, handle_left=handle_left, handle_right=handle_right, handle_type=handle_type,
         interpolation=np.full(count, INTERPOLATION_BEZIER), shortened=0,
     )
-    seams = np.zeros(max(count - 1, 0), dtype=bool)
-    seams[offsets[1:-1] - 1] = True
     written = np.ones(count, dtype=bool)
     curves.shortened = _separate_handles(curves, written, written, seams)
     return curves

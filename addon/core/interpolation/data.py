@@ -261,6 +261,16 @@ def _slope_array(slopes: np.ndarray, shape: tuple[int, ...], name: str) -> np.nd
     return array
 
 
+def curve_seams(offsets: np.ndarray, count: int) -> np.ndarray:
+    """(count − 1,) bools for keys of many curves laid end to end (curve c at rows
+    ``offsets[c]:offsets[c + 1]`` of ``count`` rows): True where two neighbouring rows belong to
+    different curves, so the gap between them is no segment."""
+    seams = np.zeros(max(count - 1, 0), dtype=bool)
+    inner = np.asarray(offsets)[1:-1]
+    seams[inner[(inner > 0) & (inner < count)] - 1] = True
+    return seams
+
+
 def _checked(keys: Keys) -> Keys:
     """A validated deep copy of keys: float64 coordinates, integer enums, bool selection."""
     if not isinstance(keys, Keys):

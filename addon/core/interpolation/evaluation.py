@@ -207,14 +207,16 @@ def curve_ranks(frames: np.ndarray, curve: np.ndarray, low: np.ndarray, high: np
 
 def evaluate_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray) -> np.ndarray:
     """evaluate() of many curves at once: ``keys`` are the curves laid end to end (curve c at rows
-    ``offsets[c]:offsets[c + 1]``, each of 2 or more valid keys), ``frames`` (m,) the frames to
-    evaluate and ``curve`` (m,) which curve each belongs to; in one pass over all segments."""
+    ``offsets[c]:offsets[c + 1]``; each one sampled has 2 or more valid keys), ``frames`` (m,) the
+    frames to evaluate and ``curve`` (m,) which curve each belongs to; in one pass over all
+    segments."""
     frames = np.asarray(frames, dtype=float)
     curve = np.asarray(curve)
     key_frames = keys.co[:, 0]
     first, last = offsets[:-1], offsets[1:] - 1
     curve_of_key = np.repeat(np.arange(len(first)), np.diff(offsets))
-    low, high = key_frames[first], key_frames[last]
+    # A curve without keys has no samples; its bounds are only kept in range.
+    low, high = (key_frames[np.clip(ends, 0, max(len(key_frames) - 1, 0))] for ends in (first, last))
     scale = curve_ranks(key_frames, curve_of_key, low[curve_of_key], high[curve_of_key])
     ranked = curve_ranks(frames, curve, low[curve], high[curve])
     position = np.searchsorted(scale, ranked)
