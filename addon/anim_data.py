@@ -278,21 +278,7 @@ def read_keys(fcurve: bpy.types.FCurve, skip: tuple[str, ...] = ()) -> Keys:
     The enum and selection attributes named in ``skip`` are not read (each read is a pass over
     every key): they come back zero, for a caller that neither uses nor writes them."""
     points = fcurve.keyframe_points
-    count = len(points)
-    vectors = {}
-    for name in _VECTOR_FIELDS:
-        buffer = np.empty(2 * count, dtype=np.float32)
-        points.foreach_get(name, buffer)
-        vectors[name] = buffer.reshape(count, 2).astype(np.float64)
-    enums = {}
-    for name in _ENUM_FIELDS:
-        enums[name] = np.zeros(count, dtype=np.int32)
-        if name not in skip:
-            points.foreach_get(name, enums[name])
-    select = np.zeros(count, dtype=bool)
-    if "select" not in skip:
-        points.foreach_get("select_control_point", select)
-    return Keys(select=select, **vectors, **enums)
+    return _read_keys([points], [0, len(points)], skip)
 
 
 def read_shape(fcurve: bpy.types.FCurve) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -346,16 +332,28 @@ def write_keys(
         fcurve.update()
 
 
-def read_co(fcurves: list[bpy.types.FCurve]) -> tuple[np.ndarray, np.ndarray]:
-    """The keys of ``fcurves`` laid end to end: ``(co, offsets)``, co (N, 2) float64 and curve c
-    at rows ``offsets[c]:offsets[c + 1]``; one ``foreach_get`` per curve."""
+def _laid_out(fcurves: list[bpy.types.FCurve]) -> tuple[list, np.ndarray, list[int]]:
+    """(each curve's keyframe_points, offsets, the offsets as ints) for keys laid end to end:
+    curve c at rows ``offsets[c]:offsets[c + 1]``."""
     collections = [fcurve.keyframe_points for fcurve in fcurves]
     offsets = np.zeros(len(collections) + 1, dtype=np.int64)
     np.cumsum([len(points) for points in collections], out=offsets[1:])
-    buffer = np.empty(2 * int(offsets[-1]), dtype=np.float32)
-    bounds = offsets.tolist()
+    return collections, offsets, offsets.tolist()
+
+
+def _read_rows(collections: list, bounds: list[int], name: str, buffer: np.ndarray, width: int = 1) -> None:
+    """Attribute ``name`` of every curve's keys into ``buffer`` laid end to end (``width`` numbers
+    a key), one ``foreach_get`` per curve."""
     for points, start, end in zip(collections, bounds, bounds[1:]):
-        points.foreach_get("co", buffer[2 * start:2 * end])
+        points.foreach_get(name, buffer[width * start:width * end])
+
+
+def read_co(fcurves: list[bpy.types.FCurve]) -> tuple[np.ndarray, np.ndarray]:
+    """The keys of ``fcurves`` laid end to end: ``(co, offsets)``, co (N, 2) float64 and curve c
+    at rows ``offsets[c]:offsets[c + 1]``; one ``foreach_get`` per curve."""
+    collections, offsets, bounds = _laid_out(fcurves)
+    buffer = np.empty(2 * bounds[-1], dtype=np.float32)
+    _read_rows(collections, bounds, "co", buffer, 2)
     return buffer.reshape(-1, 2).astype(np.float64), offsets
 
 
@@ -363,28 +361,27 @@ def read_laid_out(fcurves: list[bpy.types.FCurve], skip: tuple[str, ...] = ()) -
     """Every key of ``fcurves`` laid end to end, as read_keys reads one curve (``skip`` alike):
     ``(keys, offsets)``, curve c at rows ``offsets[c]:offsets[c + 1]``; one ``foreach_get`` per
     curve and attribute."""
-    collections = [fcurve.keyframe_points for fcurve in fcurves]
-    offsets = np.zeros(len(collections) + 1, dtype=np.int64)
-    np.cumsum([len(points) for points in collections], out=offsets[1:])
-    count = int(offsets[-1])
-    bounds = offsets.tolist()
+    collections, offsets, bounds = _laid_out(fcurves)
+    return _read_keys(collections, bounds, skip), offsets
+
+
+def _read_keys(collections: list, bounds: list[int], skip: tuple[str, ...]) -> Keys:
+    """read_keys of the curves ``collections`` laid end to end at ``bounds``."""
+    count = bounds[-1]
     vectors = {}
     for name in _VECTOR_FIELDS:
         buffer = np.empty(2 * count, dtype=np.float32)
-        for points, start, end in zip(collections, bounds, bounds[1:]):
-            points.foreach_get(name, buffer[2 * start:2 * end])
+        _read_rows(collections, bounds, name, buffer, 2)
         vectors[name] = buffer.reshape(count, 2).astype(np.float64)
     enums = {}
     for name in _ENUM_FIELDS:
         enums[name] = np.zeros(count, dtype=np.int32)
         if name not in skip:
-            for points, start, end in zip(collections, bounds, bounds[1:]):
-                points.foreach_get(name, enums[name][start:end])
+            _read_rows(collections, bounds, name, enums[name])
     select = np.zeros(count, dtype=bool)
     if "select" not in skip:
-        for points, start, end in zip(collections, bounds, bounds[1:]):
-            points.foreach_get("select_control_point", select[start:end])
-    return Keys(select=select, **vectors, **enums), offsets
+        _read_rows(collections, bounds, "select_control_point", select)
+    return Keys(select=select, **vectors, **enums)
 
 
 def write_laid_out(fcurves: list[bpy.types.FCurve], keys: Keys, before: Keys, offsets: np.ndarray,
@@ -392,8 +389,7 @@ def write_laid_out(fcurves: list[bpy.types.FCurve], keys: Keys, before: Keys, of
     """write_keys of curves laid end to end (as read_laid_out gave them) with as many keys as
     before: every attribute that differs anywhere, on the curves where it differs, never those
     ``unread``; then ``update()`` on the curves whose keys moved."""
-    collections = [fcurve.keyframe_points for fcurve in fcurves]
-    bounds = offsets.tolist()
+    collections, bounds = [fcurve.keyframe_points for fcurve in fcurves], offsets.tolist()
     starts = np.minimum(offsets[:-1], max(len(keys.co) - 1, 0))
     moved = None
     for name in _VECTOR_FIELDS + _ENUM_FIELDS:
@@ -418,9 +414,7 @@ def write_laid_out(fcurves: list[bpy.types.FCurve], keys: Keys, before: Keys, of
 def read_selection(fcurves: list[bpy.types.FCurve], offsets: np.ndarray) -> np.ndarray:
     """Every key's ``select_control_point``, laid end to end as read_co lays out the keys."""
     select = np.empty(int(offsets[-1]), dtype=bool)
-    bounds = offsets.tolist()
-    for fcurve, start, end in zip(fcurves, bounds, bounds[1:]):
-        fcurve.keyframe_points.foreach_get("select_control_point", select[start:end])
+    _read_rows([fcurve.keyframe_points for fcurve in fcurves], offsets.tolist(), "select_control_point", select)
     return select
 
 

@@ -286,7 +286,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
             return {"CANCELLED"}
         # A cubic mode's curve whose every key is selected plans from its keys' frames and values.
         batchable = not stepping and self.mode in batch.WHOLE_MODES
-        whole = (selected == lengths) & batchable
+        whole = (selected == lengths) & (lengths >= 2) & batchable
         # Planning and writing a whole shot takes seconds: say so (the cursor counts the steps).
         label = f"KeyRig: interpolating {len(co):,} keys on {len(planned):,} F-curves"
         with progress.shown(context, label, len(co), steps=2) as update:
@@ -322,19 +322,18 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     def _plan(self, eligible: list, planned: list[int], whole: np.ndarray, co: np.ndarray, offsets: np.ndarray,
               options: interpolation.Options | None, whole_curves: bool, stepping: bool) -> tuple:
         """``(batched, whole_plan, singles)`` for the ``planned`` curves of ``eligible``: those
-        ``whole`` marks planned together from their keys' frames and values (plan_whole), their
+        ``whole`` marks (all of them planned) planned together from their keys' frames and values (plan_whole), their
         plan, and ``(fcurve, result, keys)`` for each other curve, planned from all its keys
         (plan_many; result None when ``stepping``).  A ValueError names the F-curve: the first bad
         one in ``eligible`` order, as plan() one by one would meet it."""
-        batched = [index for index in planned if whole[index]]
+        batched = np.flatnonzero(whole).tolist()
         whole_plan = None
         if batched:
-            lengths = np.diff(offsets)[batched]
-            chosen = np.zeros(len(eligible), dtype=bool)
-            chosen[batched] = True
-            rows = np.repeat(chosen, np.diff(offsets))
+            lengths = np.diff(offsets)
+            rows = np.repeat(whole, lengths)
             try:
-                whole_plan = batch.plan_whole(self.mode, co[rows], np.concatenate([[0], np.cumsum(lengths)]), options)
+                whole_plan = batch.plan_whole(
+                    self.mode, co[rows], np.concatenate([[0], np.cumsum(lengths[whole])]), options)
             except ValueError:
                 # Refused: every curve goes one by one, so the first bad one is found and named.
                 batched = []

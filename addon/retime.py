@@ -224,6 +224,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             before = Keys(**{field.name: getattr(before, field.name)[rows] for field in dataclasses.fields(Keys)})
             chosen = [fcurve for fcurve, kept in zip(chosen, keep.tolist()) if kept]
             offsets = np.concatenate([[0], np.cumsum(np.diff(offsets)[keep])])
+            curve_of_key = np.repeat(np.arange(len(chosen)), np.diff(offsets))
         if not chosen:
             return list(curves.fcurves)
         try:
@@ -234,7 +235,7 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             sine = before.interpolation == INTERPOLATION_SINE
             if sine.any():
                 bounds = offsets.tolist()
-                for curve in np.unique(np.repeat(np.arange(len(chosen)), np.diff(offsets))[sine]).tolist():
+                for curve in np.unique(curve_of_key[sine]).tolist():
                     chosen[curve].keyframe_points.foreach_get("easing", before.easing[bounds[curve]:bounds[curve + 1]])
                 after.easing[:] = before.easing
             measured.append((before, after, offsets, [time_map] * len(chosen)))
