@@ -11,8 +11,9 @@ import numpy as np
 from .core import modifier_time, timing
 from .core.interpolation import Keys
 
-#: (owner, property name, new value): one planned write.
-Write = tuple[bpy.types.bpy_struct, str, object]
+#: (owner, property name, new value): one planned write; an owner that is a collection (an
+#: Envelope's control points) takes one value per item.
+Write = tuple[bpy.types.bpy_struct | bpy.types.bpy_prop_collection, str, object]
 
 #: Per modifier type: settings that are frames (through f) and lengths in frames (scaled by the
 #: curve's stretch); the restricted range and its blends are every modifier's.
@@ -57,8 +58,10 @@ def plan(fcurve: bpy.types.FCurve, keys: Keys, time_map: timing.TimeMap) -> list
                      else modifier_time.polynomial_in_new_time)(list(modifier.coefficients), slope, offset)
             settings.append(("coefficients", [float(value) for value in moved]))
         writes += [_checked(modifier, name, value, label) for name, value in settings]
-        if modifier.type == "ENVELOPE":
-            writes += [_checked(point, "frame", frame(point.frame), label) for point in modifier.control_points]
+        if modifier.type == "ENVELOPE" and len(modifier.control_points):
+            points = modifier.control_points
+            _, _, frames = _checked(points[0], "frame", [frame(point.frame) for point in points], label)
+            writes.append((points, "frame", frames))
     return writes
 
 
@@ -81,6 +84,12 @@ def _checked(owner: bpy.types.bpy_struct, name: str, value: object, label: str) 
 
 
 def write(writes: list[Write]) -> None:
-    """Carry out planned writes, in order."""
+    """Carry out planned writes, in order.  A collection's items are written with foreach_set:
+    setting an Envelope control point's property one by one runs Blender's update for the
+    modifier on the point (rna_FModifier_update reads it as an FModifier, past its end), which
+    crashes Blender now and then, depending on what lies beyond it in memory."""
     for owner, name, value in writes:
-        setattr(owner, name, value)
+        if isinstance(owner, bpy.types.bpy_prop_collection):
+            owner.foreach_set(name, np.asarray(value, dtype=np.float32))
+        else:
+            setattr(owner, name, value)

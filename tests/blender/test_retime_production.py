@@ -419,9 +419,13 @@ def _configure(modifier) -> None:
         modifier.use_min_x = modifier.use_max_x = True
         modifier.min_x, modifier.max_x = 3.0, 15.0
     elif kind == "ENVELOPE":
-        for frame, low, high in ((2.0, -1.0, 1.0), (9.0, -0.5, 2.0), (16.0, 0.0, 1.0)):
-            point = modifier.control_points.add(frame)
-            point.min, point.max = low, high
+        points = ((2.0, -1.0, 1.0), (9.0, -0.5, 2.0), (16.0, 0.0, 1.0))
+        for frame, _, _ in points:
+            modifier.control_points.add(frame)
+        # In bulk: setting a control point's min or max one by one runs Blender's update for the
+        # modifier on the point, which reads past it and crashes now and then (retime_modifiers.write).
+        for column, name in ((1, "min"), (2, "max")):
+            modifier.control_points.foreach_set(name, np.array([point[column] for point in points], dtype=np.float32))
 
 
 MODIFIERS = ["NOISE", "STEPPED", "GENERATOR", "FACTORISED", "FNGENERATOR", "LIMITS", "ENVELOPE", "RANGE"]
