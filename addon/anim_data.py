@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
+from .core import pipeline
 from .core.interpolation import HANDLE_AUTO_CLAMPED, INTERPOLATION_BEZIER, Keys
 from .core.interpolation.batch import WholeCurves
 
@@ -97,13 +98,16 @@ class CurveSet:
 
     fcurves: list[bpy.types.FCurve] = field(default_factory=list)
     skipped: dict[str, int] = field(default_factory=dict)
+    skipped_curves: list[tuple[str, str]] = field(default_factory=list)
+    """``(curve_label, reason)`` of every F-curve counted in ``skipped``."""
     notes: list[str] = field(default_factory=list)
     clocks: dict[int, tuple[float, float]] = field(default_factory=dict)
     actions: set[bpy.types.Action] = field(default_factory=set)
     """The actions the kept F-curves belong to (what tag_changed must tag once they change)."""
 
-    def skip(self, reason: str) -> None:
+    def skip(self, reason: str, fcurve: bpy.types.FCurve) -> None:
         self.skipped[reason] = self.skipped.get(reason, 0) + 1
+        self.skipped_curves.append((curve_label(fcurve), reason))
 
     def skipped_text(self) -> str:
         """E.g. "skipped 2 locked F-curves, 1 F-curve with modifiers" ("" if none was skipped)."""
@@ -141,24 +145,24 @@ def editable_curves(
             continue
         seen.add(pointer)
         if action not in editable:
-            result.skip("driver")
+            result.skip("driver", fcurve)
         elif not editable[action]:
-            result.skip("linked")
+            result.skip("linked", fcurve)
         elif fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
-            result.skip("locked")
+            result.skip("locked", fcurve)
         elif retiming:
             result.fcurves.append(fcurve)
             result.actions.add(action)
         elif fcurve.mute:
-            result.skip("muted")
+            result.skip("muted", fcurve)
         elif fcurve.hide:
-            result.skip("hidden")
+            result.skip("hidden", fcurve)
         else:
             key = (action, fcurve.data_path)
             if key not in discrete:
                 discrete[key] = is_discrete(fcurve, users.get(action, []))
             if discrete[key]:
-                result.skip("discrete (bool/int/enum)")
+                result.skip("discrete (bool/int/enum)", fcurve)
             else:
                 result.fcurves.append(fcurve)
                 result.actions.add(action)
@@ -179,6 +183,18 @@ def tweak_clock(animated: bpy.types.ID) -> tuple[float, float] | None:
 
 #: The frames tweak_clock reads Blender's mapping at: 0 and this (a power of two, exact).
 _CLOCK_SPAN = 1024.0
+
+
+def channel_matcher(pattern: str):
+    """``matches(data_path, array_index)``: True when ``pattern`` matches the path
+    (``pose.bones["arm*"].*``) or the channel (``location[2]``).  Only ``*`` (anything) and ``?``
+    (one character) are wildcards: brackets and quotes are a data path's own."""
+    matched = pipeline.wildcard(pattern)
+
+    def matches(data_path: str, array_index: int) -> bool:
+        return matched(data_path) or matched(f"{data_path}[{array_index}]")
+
+    return matches
 
 
 def scene_ids(scene: bpy.types.Scene, exclude: str = "") -> list[bpy.types.ID]:
@@ -207,7 +223,7 @@ def scene_ids(scene: bpy.types.Scene, exclude: str = "") -> list[bpy.types.ID]:
 
 
 def gather(
-    context: bpy.types.Context, scope: str, exclude: str = "", retiming: bool = False
+    context: bpy.types.Context, scope: str, exclude: str = "", retiming: bool = False, channels: str = ""
 ) -> tuple[CurveSet | None, bool, str]:
     """The F-curves a key tool works on: ``(curves, whole_curves, problem)``.
 
@@ -216,8 +232,11 @@ def gather(
     scene but those named in ``exclude``, comma-separated), or AUTO (SELECTED_KEYS in an animation
     editor, OBJECTS elsewhere, e.g. in background scripts).  ``whole_curves`` says every key
     counts; ``curves`` is None when there is nothing to work on, and ``problem`` says why.
-    SCENE takes every ID the scene animates (scene_ids), not only its objects.  ``retiming`` keeps discrete and muted channels (see editable_curves).  Curves of a strip in
-    NLA tweak mode get their clock (CurveSet.clocks).
+    SCENE takes every ID the scene animates (scene_ids), not only its objects.  ``retiming`` keeps
+    discrete and muted channels (see editable_curves).  ``channels``, for OBJECTS and SCENE: only
+    the F-curves whose data path (``location``) or channel (``location[2]``) it matches, ``*`` and
+    ``?`` its only wildcards (see ``channel_matcher``).  Curves of a strip in NLA tweak mode get
+    their clock (CurveSet.clocks).
     """
     editor_curves = getattr(context, "editable_fcurves", None)
     if scope == "AUTO":
@@ -260,6 +279,11 @@ def gather(
                 clocks.setdefault(fcurve.as_pointer(), clock)
         if why_empty:
             reasons.append(why_empty)
+    if channels:
+        matches = channel_matcher(channels)
+        candidates = [fcurve for fcurve in candidates if matches(fcurve.data_path, fcurve.array_index)]
+        if not candidates:
+            reasons.append(f"no F-curve matches the channels {channels!r}")
     if not candidates and scope == "OBJECTS":
         return None, True, "; ".join(reasons)
     curves = editable_curves(candidates, retiming=retiming)

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import anim_data, preset_library, progress
+from . import anim_data, outcome, preset_library, progress
 from .core import interpolation
 from .core.interpolation import batch
 
@@ -146,7 +146,8 @@ class InterpolationProperties:
                         description="Kochanek-Bartels bias: positive overshoots after the key, negative before")
 
 
-_MODE_OPTIONS = {
+#: The options each mode reads (the redo panel shows these; the batch CLI takes only these with --mode).
+MODE_OPTIONS = {
     "CATMULL_ROM": ("tension", "catmull_rom_end"),
     "NATURAL": ("natural_end",),
     "BSPLINE": ("bspline_knots",),
@@ -171,7 +172,7 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
     those the other options make irrelevant."""
     layout.use_property_split = True
     layout.use_property_decorate = False
-    for name in _MODE_OPTIONS[mode]:
+    for name in MODE_OPTIONS[mode]:
         row = layout.row()
         row.prop(properties, name)
         if name == "strength":
@@ -208,6 +209,11 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     preset_family = PRESETS
 
     scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="Which keys to change")
+    channels: StringProperty(
+        name="Channels", default="",
+        description="Selected Objects only: just the F-curves whose data path or channel matches, "
+        'e.g. location, location[2] or pose.bones["arm*"].* (* and ? are wildcards; empty: every F-curve)',
+    )
 
     @classmethod
     def description(cls, context: bpy.types.Context, properties) -> str:
@@ -228,6 +234,8 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         layout.use_property_split = True
         layout.prop(self, "mode")
         layout.prop(self, "scope")
+        if self.scope == "OBJECTS":
+            layout.prop(self, "channels")
         draw_options(layout, self, self.mode)
 
     def _options(self) -> interpolation.Options:
@@ -241,7 +249,10 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     def execute(self, context: bpy.types.Context) -> set[str]:
         if not self.apply_preset():
             return {"CANCELLED"}
-        curves, whole_curves, problem = anim_data.gather(context, self.scope)
+        if self.channels and self.scope != "OBJECTS":
+            self.report({"ERROR"}, "Channels works with the Selected Objects scope only; nothing was changed")
+            return {"CANCELLED"}
+        curves, whole_curves, problem = anim_data.gather(context, self.scope, channels=self.channels)
         if curves is None:
             self.report({"ERROR"}, f"Nothing to interpolate: {problem}")
             return {"CANCELLED"}
@@ -257,11 +268,11 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         moves_values = self.mode in _MOVES_KEY_VALUES
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
-                curves.skip("with modifiers (their keys are not what plays back)")
+                curves.skip("with modifiers (their keys are not what plays back)", fcurve)
                 continue
             if moves_values and fcurve.data_path.endswith("rotation_quaternion"):
                 # Component by component, an approximating curve takes the keys off unit length.
-                curves.skip("with quaternion keys (B-spline would take them off unit length)")
+                curves.skip("with quaternion keys (B-spline would take them off unit length)", fcurve)
                 continue
             eligible.append(fcurve)
         co, offsets = anim_data.read_co(eligible)
@@ -277,7 +288,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         planned = []
         for index, (count, wanted) in enumerate(zip(lengths.tolist(), chosen.tolist())):
             if wanted and count < 2:
-                curves.skip("with fewer than 2 keys")
+                curves.skip("with fewer than 2 keys", eligible[index])
             elif wanted:
                 planned.append(index)
         summary = curves.skipped_text()
@@ -316,7 +327,9 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         changed = len(whole_plan.co) if batched else 0
         changed += sum(result.changed_keys for result in results)
         added = sum(result.added_keys for result in results)
-        self.report({"INFO"}, self._summary(len(batched) + len(singles), changed, added, summary))
+        message = self._summary(len(batched) + len(singles), changed, added, summary)
+        self.report({"INFO"}, message)
+        outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
         return {"FINISHED"}
 
     def _plan(self, eligible: list, planned: list[int], whole: np.ndarray, co: np.ndarray, offsets: np.ndarray,

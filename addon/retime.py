@@ -16,7 +16,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, StringProperty
 
-from . import anim_data, preset_library, progress, retime_modifiers, retime_scene
+from . import anim_data, outcome, preset_library, progress, retime_modifiers, retime_scene
 from .core import timing
 from .core.interpolation import INTERPOLATION_ELASTIC, INTERPOLATION_SINE, Keys
 
@@ -290,7 +290,10 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             if work.scene is not None:
                 retime_scene.write(context.scene, work.scene)
         anim_data.tag_changed({fcurve.id_data for fcurve in work.fcurves()})
-        self.report({"INFO"}, self._summary(work, curves.skipped_text()))
+        message = self._summary(work, curves.skipped_text())
+        self.report({"INFO"}, message)
+        outcome.record(outcome.Outcome(self.bl_idname, message, work.deviation if whole_curves and self.measure else None,
+                                       curves.skipped_curves))
         return {"FINISHED"}
 
     def _summary(self, work: _Work, skipped: str) -> str:

@@ -236,3 +236,19 @@ def test_driver_curves_are_never_touched(keyrig, scene) -> None:
             bpy.ops.keyrig.interpolate(mode="LINEAR")
     assert [tuple(point.handle_right) for point in driver.keyframe_points] == handles
     assert {point.interpolation for point in driver.keyframe_points} == {"BEZIER"}
+
+
+def test_channels_that_match_nothing_are_reported_and_nothing_changes(keyrig, scene, run, reports) -> None:
+    ball = key_ball(keyrig)
+    before = snapshot(keyrig, ball)
+    assert run(mode="CATMULL_ROM", channels="rotation*") == {"CANCELLED"}
+    assert snapshot(keyrig, ball) == before
+    assert reports == [("ERROR", "Nothing to interpolate: no F-curve matches the channels 'rotation*'")]
+
+
+def test_channels_outside_the_selected_objects_scope_are_refused(keyrig, scene) -> None:
+    ball = key_ball(keyrig)
+    before = snapshot(keyrig, ball)
+    with pytest.raises(RuntimeError, match="Channels works with the Selected Objects scope only; nothing was changed"):
+        bpy.ops.keyrig.interpolate(mode="CATMULL_ROM", scope="AUTO", channels="location")
+    assert snapshot(keyrig, ball) == before

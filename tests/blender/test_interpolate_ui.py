@@ -83,9 +83,14 @@ def test_redo_panel_shows_the_mode_options(keyrig, scene) -> None:
     operator_type = keyrig.interpolate.KEYRIG_OT_interpolate
     operator = SimpleNamespace(layout=RecordingLayout(), **{name: getattr(scene.keyrig_interpolation, name)
                                                             for name in keyrig.interpolate.OPTION_NAMES})
-    operator.mode = "TCB"
+    operator.mode, operator.scope = "TCB", "AUTO"
     operator_type.draw(operator, bpy.context)
     assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "tension", "continuity", "bias"]
+    # The channel filter is the Selected Objects scope's alone.
+    operator.layout, operator.scope = RecordingLayout(), "OBJECTS"
+    operator_type.draw(operator, bpy.context)
+    assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "continuity",
+                                                                   "bias"]
 
 
 def test_key_and_context_menus_offer_every_interpolator(keyrig, scene) -> None:

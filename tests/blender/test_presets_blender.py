@@ -93,7 +93,7 @@ def test_every_shipped_preset_validates_against_the_rna_and_has_a_tooltip(keyrig
 
 def test_interpolation_presets_set_their_mode_and_each_of_its_options(keyrig, scene) -> None:
     # So applying one gives the same curve whatever the panel held before.
-    mode_options = keyrig.interpolate._MODE_OPTIONS
+    mode_options = keyrig.interpolate.MODE_OPTIONS
     for name in keyrig.preset_library.names("interpolation"):
         values = keyrig.preset_library.load("interpolation", name).values
         assert set(values) == {"mode", *mode_options[values["mode"]]}, name
@@ -260,7 +260,8 @@ def test_redo_shows_the_preset_values_and_reruns_with_a_changed_option(keyrig, s
     assert recorded["preset"] == "" and (recorded["mode"], recorded["tension"]) == ("CATMULL_ROM", 0.5)
     layout = RecordingLayout()
     operator_type.draw(SimpleNamespace(layout=layout, **recorded), bpy.context)
-    assert [name for _, name in layout.calls["prop"]] == ["mode", "scope", "tension", "catmull_rom_end"]
+    # The Selected Objects scope shows its channel filter.
+    assert [name for _, name in layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "catmull_rom_end"]
     # The redo panel after the tension is changed to 0.2: undo, run again with those properties.
     bpy.ops.ed.undo()
     assert bpy.ops.keyrig.interpolate(**{**recorded, "tension": 0.2}) == {"FINISHED"}
