@@ -4,6 +4,7 @@ to their tests, or says why an item does not apply to KeyRig."""
 
 from __future__ import annotations
 
+import re
 import sys
 import time
 from pathlib import Path
@@ -800,8 +801,11 @@ def test_item_29_no_tool_writes_into_the_extension_folder(keyrig, scene, run, wr
 
 def test_item_30_the_action_model_is_chosen_by_feature_detection(keyrig) -> None:
     assert keyrig.anim_data.LAYERED_ACTIONS is ("layers" in bpy.types.Action.bl_rna.properties)
+    # No behaviour hangs on the running version's number.  Its file version (bpy.app.version_file)
+    # is data: the batch CLI compares a file's with it to refuse files from a newer Blender.
+    version_number = re.compile(r"bpy\.app\.version(?!_file\b|_string\b)")
     for source in Path(keyrig.__file__).parent.rglob("*.py"):
-        assert "bpy.app.version" not in source.read_text(encoding="utf-8"), source.name
+        assert not version_number.search(source.read_text(encoding="utf-8")), source.name
 
 
 # --- 32. Library overrides and the add-on's properties --------------------------------------
