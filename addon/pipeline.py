@@ -106,6 +106,9 @@ def _subcommand(commands, name: str, summary: str, writes: bool) -> argparse.Arg
     if writes:
         command.add_argument("--output-dir", metavar="DIR",
                              help="write the results here, mirroring the folders the files share")
+        command.add_argument("--root", metavar="DIR",
+                             help="the folder whose tree --output-dir mirrors (default: the deepest folder holding "
+                             "every file; give it when a farm task processes one file of a tree)")
         command.add_argument("--in-place", action="store_true", help="write each result over its file (never the default)")
         command.add_argument("--dry-run", action="store_true",
                              help="do everything but write: report what would change")
@@ -183,6 +186,8 @@ class Run:
     command: str
     jobs: list[pipeline.Job]
     processes: int
+    root: Path
+    """The folder the files' names are shown (and their outputs mirrored) from."""
     operator: str = ""
     properties: dict = field(default_factory=dict)
     objects: str = "*"
@@ -253,10 +258,11 @@ def prepare(args: argparse.Namespace) -> Run:
     writes = args.command != "report" and not args.dry_run
     files = pipeline.expand(args.files)
     output_dir = getattr(args, "output_dir", None)
-    jobs = pipeline.plan(files, output_dir, getattr(args, "in_place", False), writes)
+    root = getattr(args, "root", None)
+    jobs = pipeline.plan(files, output_dir, getattr(args, "in_place", False), writes, root)
     if writes and output_dir is not None:
         pipeline.check_writable(output_dir)
-    run = Run(args.command, jobs, args.jobs, dry_run=getattr(args, "dry_run", False),
+    run = Run(args.command, jobs, args.jobs, pipeline.input_root(files, root), dry_run=getattr(args, "dry_run", False),
               report_path=Path(args.json).resolve() if args.json else None)
     if run.report_path is not None and run.report_path in {job.output for job in jobs}:
         raise ValueError(f"--json: {args.json} is one of the outputs")
@@ -384,6 +390,8 @@ def _line(index: int, total: int, result: dict, root: Path) -> str:
         details.append(result["reason"])
     if "keys_moved" in result:
         details.append(f"{result['keys_moved']:,} keys moved")
+    if result.get("strips_moved"):
+        details.append(f"{result['strips_moved']} NLA strip{'s' if result['strips_moved'] != 1 else ''} moved")
     if "keys_changed" in result:
         details.append(f"{result['keys_changed']:,} keys changed")
     if result.get("max_deviation") is not None:
@@ -408,7 +416,6 @@ def execute(run: Run, out=None) -> int:
     out = out or sys.stdout
     terminal = sys.stderr.isatty()
     total = len(run.jobs)
-    root = pipeline.root_of([job.source for job in run.jobs])
     results: list[dict | None] = [None] * total
     count = pipeline.Count(total)
     started = time.monotonic()
@@ -420,7 +427,7 @@ def execute(run: Run, out=None) -> int:
         count.add(result["status"] in SUCCEEDED, time.monotonic() - started)
         if terminal:
             sys.stderr.write("\r\x1b[K")
-        print(_line(index, total, result, root), file=out, flush=True)
+        print(_line(index, total, result, run.root), file=out, flush=True)
         if terminal and count.done < total:
             sys.stderr.write(count.status())
             sys.stderr.flush()

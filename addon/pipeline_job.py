@@ -62,6 +62,13 @@ def _snapshot() -> dict[int, np.ndarray]:
     return shots
 
 
+def _strips(scene: bpy.types.Scene) -> dict[int, tuple[float, float]]:
+    """Where each NLA strip of what the scene animates starts and ends, by strip."""
+    return {strip.as_pointer(): (strip.frame_start, strip.frame_end) for animated in anim_data.scene_ids(scene)
+            if getattr(animated, "animation_data", None) is not None
+            for track in animated.animation_data.nla_tracks for strip in track.strips}
+
+
 def _changes(before: dict[int, np.ndarray], after: dict[int, np.ndarray]) -> tuple[int, int]:
     """(keys whose frame changed, keys changed at all); a curve whose key count changed counts whole."""
     moved = changed = 0
@@ -107,7 +114,8 @@ def _process(spec: dict, job: pipeline.Job) -> dict:
     try:
         bpy.ops.wm.open_mainfile(filepath=source, use_scripts=False)
     except RuntimeError as error:
-        return result(job, "failed", "cannot be read: " + str(error).removeprefix("Error: ").strip())
+        message = str(error).removeprefix("Error: ").strip().replace(source, job.source.name)
+        return result(job, "failed", f"cannot be read: {message}")
     saved = tuple(bpy.data.version[:2])
     if saved > tuple(bpy.app.version_file[:2]):
         return newer(job, saved)
@@ -130,7 +138,7 @@ def _process(spec: dict, job: pipeline.Job) -> dict:
         override["selected_objects"] = [obj for obj in scene.objects if matches(obj.name)]
         if not override["selected_objects"]:
             return result(job, "failed", f"no object matches --objects {spec['objects']!r}")
-    before = _snapshot()
+    before, strips = _snapshot(), _strips(scene)
     outcome.clear()
     try:
         with bpy.context.temp_override(**override):
@@ -138,10 +146,11 @@ def _process(spec: dict, job: pipeline.Job) -> dict:
     except RuntimeError as error:
         return result(job, "failed", str(error).removeprefix("Error: ").strip())
     moved, changed = _changes(before, _snapshot())
+    strips_moved = sum(strips.get(pointer) != frames for pointer, frames in _strips(scene).items())
     did = outcome.last()
     values = {"keys_moved" if spec["command"].startswith("retime") else "keys_changed":
               moved if spec["command"].startswith("retime") else changed,
-              "max_deviation": did.deviation if did else None, "message": did.message if did else "",
+              "strips_moved": strips_moved, "max_deviation": did.deviation if did else None, "message": did.message if did else "",
               "skipped_channels": [{"channel": label, "reason": reason} for label, reason in (did.skipped if did else [])]}
     if job.output is None:
         return result(job, "checked", **values)

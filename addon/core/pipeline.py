@@ -72,11 +72,14 @@ def root_of(files: Sequence[Path]) -> Path:
     return Path(os.path.commonpath([str(Path(file).resolve().parent) for file in files]))
 
 
-def plan(files: Sequence[Path], output_dir: str | Path | None, in_place: bool, writes: bool) -> list[Job]:
-    """Where each file's result goes: ``output_dir`` mirroring the tree the files share, or the file
-    itself with ``in_place``; nowhere unless ``writes``.  ValueError naming the option when the
-    choice is missing or contradicts itself, or the output folder lies inside the input tree (a
-    later run over that tree would take the outputs for inputs)."""
+def plan(files: Sequence[Path], output_dir: str | Path | None, in_place: bool, writes: bool,
+         root: str | Path | None = None) -> list[Job]:
+    """Where each file's result goes: ``output_dir`` mirroring the tree under ``root`` (by default
+    the deepest folder holding every file, ``root_of``), or the file itself with ``in_place``;
+    nowhere unless ``writes``.  ValueError naming the option when the choice is missing or
+    contradicts itself, a file is not under ``root``, or the output folder lies inside the input
+    tree (a later run over that tree would take the outputs for inputs)."""
+    tree = input_root(files, root)
     if in_place and output_dir is not None:
         raise ValueError("--in-place and --output-dir: give one of them, not both")
     if not writes:
@@ -86,12 +89,24 @@ def plan(files: Sequence[Path], output_dir: str | Path | None, in_place: bool, w
     if output_dir is None:
         raise ValueError("say where to write: --output-dir DIR (the input tree mirrored there), or --in-place "
                          "to write each file over itself (or --dry-run to write nothing)")
-    root = root_of(files)
     target = Path(output_dir).resolve()
-    if target == root or root in target.parents:
-        raise ValueError(f"--output-dir: {output_dir} is inside the input tree {root}; a later run over that tree "
+    if target == tree or tree in target.parents:
+        raise ValueError(f"--output-dir: {output_dir} is inside the input tree {tree}; a later run over that tree "
                          "would take the outputs for inputs (choose a folder outside it)")
-    return [Job(Path(file), target / Path(file).resolve().relative_to(root)) for file in files]
+    return [Job(Path(file), target / Path(file).resolve().relative_to(tree)) for file in files]
+
+
+def input_root(files: Sequence[Path], root: str | Path | None = None) -> Path:
+    """The folder whose tree an output folder mirrors: ``root`` (ValueError naming ``--root`` if
+    a file is not under it), or by default ``root_of(files)``.  A farm task given one file passes
+    the shots' folder here, so that its output lands where a run over the whole folder puts it."""
+    if root is None:
+        return root_of(files)
+    tree = Path(root).resolve()
+    outside = [str(file) for file in files if tree not in Path(file).resolve().parents]
+    if outside:
+        raise ValueError(f"--root: {outside[0]} is not inside {root}")
+    return tree
 
 
 def check_writable(directory: str | Path) -> None:

@@ -4,8 +4,10 @@ key; bad arguments change nothing.  The real ``blender -c`` command is test_pipe
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
+import sys
 from pathlib import Path
 
 import bpy
@@ -71,6 +73,7 @@ def test_retime_fps_writes_what_the_operator_writes_file_by_file(keyrig, shots: 
     assert len(files) == len(inputs) == 7
     corrupt = files.pop("sh0070.blend")
     assert corrupt["status"] == "failed" and "cannot be read" in corrupt["reason"]
+    assert "Failed to read blend file 'sh0070.blend'" in corrupt["reason"] and str(shots) not in corrupt["reason"]
     assert not (out / "seq010" / "sh0070.blend").exists()
     for source in [path for path in inputs if path.name != "sh0070.blend"]:
         entry = files[source.name]
@@ -79,9 +82,9 @@ def test_retime_fps_writes_what_the_operator_writes_file_by_file(keyrig, shots: 
         assert entry["max_deviation"] is not None and entry["seconds"] > 0
         if source.name in ("sh0020.blend", "sh0060.blend"):
             # The ball plays its action through an NLA strip: the strip moves, its keys stay.
-            assert entry["keys_moved"] == 0 and "and 1 NLA strip" in entry["message"]
+            assert entry["keys_moved"] == 0 and entry["strips_moved"] == 1 and "and 1 NLA strip" in entry["message"]
         else:
-            assert entry["keys_moved"] == 60
+            assert entry["keys_moved"] == 60 and entry["strips_moved"] == 0
         # Compression is the input's.
         assert keyrig.core.pipeline.read_header(output)[1] == keyrig.core.pipeline.read_header(source)[1]
         expected = retimed_by_operator(source, fps_from=24, fps_to=25)
@@ -104,6 +107,16 @@ def test_retime_fps_writes_what_the_operator_writes_file_by_file(keyrig, shots: 
         path.name for path in inputs if path.name != "sh0070.blend")
 
 
+def test_farm_tasks_of_one_file_each_write_the_tree_one_run_writes(keyrig, shots: Path, tmp_path: Path) -> None:
+    out, tree = tmp_path / "delivered", shots / "shots"
+    sources = [tree / "seq010" / "sh0010.blend", tree / "seq020" / "alt" / "sh0050.blend"]
+    for source in sources:  # as each task of a render farm's job runs it
+        assert keyrig.pipeline.main([*FPS_TO_PAL, "--root", str(tree), "--output-dir", str(out), str(source)]) == 0
+    for source in sources:
+        expected = retimed_by_operator(source, fps_from=24, fps_to=25)
+        assert shot_folder.same(expected, shot_folder.animation(out / source.relative_to(tree))) == []
+
+
 def test_dry_run_and_report_write_nothing(keyrig, shots: Path, tmp_path: Path, capsys) -> None:
     before = tree(shots)
     pattern = str(shots / "shots" / "**" / "*.blend")
@@ -119,6 +132,41 @@ def test_dry_run_and_report_write_nothing(keyrig, shots: Path, tmp_path: Path, c
     assert scene["fcurves"] == 6 and scene["keys"] == 60 and scene["ffds"] == 0
     assert entries["sh0040.blend"]["scene"]["ffds"] == 1
     assert entries["sh0070.blend"]["status"] == "failed"
+
+
+def test_skipped_channels_are_named_in_the_report_and_the_report_lists_what_keyrig_leaves(
+        keyrig, shots: Path, tmp_path: Path) -> None:
+    source = shots / "shots" / "seq010" / "sh0010.blend"
+    bpy.ops.wm.open_mainfile(filepath=str(source), use_scripts=False)
+    locked = next(fcurve for fcurve in shot_folder.fcurves_of(bpy.data.objects["Ball"].animation_data.action)
+                  if fcurve.data_path == "location" and fcurve.array_index == 1)
+    locked.lock = True
+    bpy.ops.wm.save_mainfile()
+    label = keyrig.anim_data.curve_label(locked)
+    report = tmp_path / "report.json"
+    assert keyrig.pipeline.main([*FPS_TO_PAL, "--dry-run", "--json", str(report), str(source)]) == 0
+    (entry,) = json.loads(report.read_text())["files"]
+    assert entry["skipped_channels"] == [{"channel": label, "reason": "locked"}]
+    assert entry["keys_moved"] == 50  # the other five channels' 10 keys each
+    assert keyrig.pipeline.main(["report", "--json", str(report), str(source)]) == 0
+    (entry,) = json.loads(report.read_text())["files"]
+    assert entry["scene"]["refusals"] == ["retiming skipped 1 locked F-curve", "interpolation skipped 1 locked F-curve"]
+
+
+def test_a_terminal_sees_the_running_count_and_the_time_left(keyrig, shots: Path, monkeypatch, capsys) -> None:
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    sources = [str(path) for path in sorted((shots / "shots" / "seq030").glob("*.blend"))]
+    assert keyrig.pipeline.main([*FPS_TO_PAL, "--dry-run", *sources]) == 0
+    shown = terminal.getvalue()
+    # The count is rewritten in place between the lines, and cleared at the end.
+    assert "\r\x1b[K1/2 files, about 0:0" in shown and " left" in shown and shown.endswith("\r\x1b[K")
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[:2] for line in lines[:2]] == [["[1/2]", "checked"], ["[2/2]", "checked"]]
 
 
 def test_files_in_use_newer_or_at_another_rate_are_left_alone(keyrig, shots: Path, tmp_path: Path) -> None:

@@ -58,6 +58,16 @@ def test_an_output_folder_mirrors_the_tree_the_files_share(shots: Path, tmp_path
     assert [job.output for job in pipeline.plan(files, tmp_path / "out", in_place=False, writes=False)] == [None] * 3
 
 
+def test_a_given_root_places_one_files_output_as_a_run_over_the_tree_would(shots: Path, tmp_path: Path) -> None:
+    (file,) = pipeline.expand([str(shots / "seq020" / "alt" / "sh0030.blend")])
+    (job,) = pipeline.plan([file], tmp_path / "out", in_place=False, writes=True, root=shots)
+    assert job.output == tmp_path / "out" / "seq020" / "alt" / "sh0030.blend"
+    with pytest.raises(ValueError, match=r"^--root: .*sh0030.blend is not inside .*seq010"):
+        pipeline.plan([file], tmp_path / "out", in_place=False, writes=True, root=shots / "seq010")
+    with pytest.raises(ValueError, match="is inside the input tree"):
+        pipeline.plan([file], shots / "delivered", in_place=False, writes=True, root=shots)
+
+
 @pytest.mark.parametrize("output_dir, in_place, message", [
     ("{shots}", False, "--output-dir: {shots} is inside the input tree"),
     ("{shots}/seq010/delivered", False, "is inside the input tree"),
