@@ -43,7 +43,6 @@ SUCCEEDED = ("written", "checked")
 #: started); the run was interrupted.
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
-_RETIME_OPTIONS = ("fps_from", "fps_to", "pivot_from", "pivot", "factor", "subframes", "measure", "exclude")
 _POLL_SECONDS = 0.05
 
 
@@ -255,7 +254,7 @@ def _interpolate_properties(args: argparse.Namespace) -> dict:
 def prepare(args: argparse.Namespace) -> Run:
     """Check everything that can be checked before any file is opened; ValueError naming the
     argument otherwise."""
-    writes = args.command != "report" and not args.dry_run
+    writes = args.command != "report" and not getattr(args, "dry_run", False)
     files = pipeline.expand(args.files)
     output_dir = getattr(args, "output_dir", None)
     root = getattr(args, "root", None)
@@ -264,8 +263,10 @@ def prepare(args: argparse.Namespace) -> Run:
         pipeline.check_writable(output_dir)
     run = Run(args.command, jobs, args.jobs, pipeline.input_root(files, root), dry_run=getattr(args, "dry_run", False),
               report_path=Path(args.json).resolve() if args.json else None)
-    if run.report_path is not None and run.report_path in {job.output for job in jobs}:
-        raise ValueError(f"--json: {args.json} is one of the outputs")
+    if run.report_path is not None:
+        if run.report_path in {job.output for job in jobs} | {job.source for job in jobs}:
+            raise ValueError(f"--json: {args.json} is one of the files")
+        pipeline.check_writable(run.report_path.parent, "--json")
     if args.command in ("retime-fps", "retime-scale"):
         run.operator, run.properties = _retime_properties(args)
     elif args.command == "interpolate":

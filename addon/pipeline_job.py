@@ -49,17 +49,8 @@ def _all_fcurves() -> list[bpy.types.FCurve]:
 
 
 def _snapshot() -> dict[int, np.ndarray]:
-    """Each F-curve's keys as rows of (frame, value, handles), by F-curve."""
-    shots = {}
-    for fcurve in _all_fcurves():
-        points = fcurve.keyframe_points
-        rows = np.empty((len(points), 6), dtype=np.float32)
-        for column, name in enumerate(("co", "handle_left", "handle_right")):
-            values = np.empty(2 * len(points), dtype=np.float32)
-            points.foreach_get(name, values)
-            rows[:, 2 * column:2 * column + 2] = values.reshape(-1, 2)
-        shots[fcurve.as_pointer()] = rows
-    return shots
+    """Each F-curve's keys as rows of (frame, value, both handles), by F-curve."""
+    return {fcurve.as_pointer(): np.hstack(anim_data.read_shape(fcurve)[:3]) for fcurve in _all_fcurves()}
 
 
 def _strips(scene: bpy.types.Scene) -> dict[int, tuple[float, float]]:

@@ -109,19 +109,19 @@ def input_root(files: Sequence[Path], root: str | Path | None = None) -> Path:
     return tree
 
 
-def check_writable(directory: str | Path) -> None:
-    """ValueError naming ``--output-dir`` unless files can be created in ``directory`` (or, when
-    it does not exist yet, in the folder it would be made in).  Writes nothing that stays."""
+def check_writable(directory: str | Path, option: str = "--output-dir") -> None:
+    """ValueError naming ``option`` unless files can be created in ``directory`` (or, when it does
+    not exist yet, in the folder it would be made in).  Writes nothing that stays."""
     existing = Path(directory).resolve()
     while not existing.exists():
         existing = existing.parent
     if not existing.is_dir():
-        raise ValueError(f"--output-dir: {existing} is a file, not a folder")
+        raise ValueError(f"{option}: {existing} is a file, not a folder")
     try:
         with tempfile.TemporaryFile(dir=existing):
             pass
     except OSError as error:
-        raise ValueError(f"--output-dir: cannot write in {existing} ({error.strerror or error})") from None
+        raise ValueError(f"{option}: cannot write in {existing} ({error.strerror or error})") from None
 
 
 def temporary_path(output: Path, token: str | int) -> Path:

@@ -233,6 +233,9 @@ def test_a_preset_gives_the_operators_values(keyrig, shots: Path, tmp_path: Path
     (["retime-scale", "--factor", "-2", "--output-dir", "{out}", "{shots}/shots/**/*.blend"], "--factor must be > 0"),
     (["interpolate", "--mode", "LINEAR", "--tension", "0.5", "--output-dir", "{out}", "{shots}/shots/**/*.blend"],
      "--tension: not an option of --mode LINEAR"),
+    (["report", "--json", "{shots}/notes.txt/report.json", "{shots}/shots/**/*.blend"],
+     "--json: {shots}/notes.txt is a file, not a folder"),
+    (["report", "--json", "{shots}/shots/seq010/sh0010.blend", "{shots}/shots/**/*.blend"], "is one of the files"),
     (["retime-fps", "--preset", "Film 24 to Mars", "--output-dir", "{out}", "{shots}/shots/**/*.blend"],
      "there is no Retime preset 'Film 24 to Mars' (presets: 30 to Film 24,"),
 ])
@@ -244,7 +247,8 @@ def test_bad_arguments_are_refused_and_nothing_is_written(keyrig, shots: Path, t
     code = keyrig.pipeline.main([argument.format(shots=shots, out=out) for argument in arguments])
     error = capsys.readouterr().err
     assert code == keyrig.pipeline.EXIT_USAGE
-    assert error.startswith("keyrig: error: ") and message in error and error.rstrip().endswith("nothing was done")
+    assert error.startswith("keyrig: error: ") and message.format(shots=shots) in error
+    assert error.rstrip().endswith("nothing was done")
     assert tree(shots) == before
     assert not out.exists()
 
