@@ -118,6 +118,14 @@ class CurveSet:
         return f"skipped {', '.join(parts)}" if parts else ""
 
 
+#: The scopes of the key tools that change values (interpolate, the rotation fixes).
+KEY_SCOPES = (
+    ("AUTO", "Auto", "Selected keys in an animation editor; every key of the selected objects elsewhere"),
+    ("SELECTED_KEYS", "Selected Keys", "Selected keys on the visible, editable F-curves of the animation editor"),
+    ("OBJECTS", "Selected Objects", "Every key of the selected objects' F-curves"),
+)
+
+
 def editable_curves(
     candidates: list[bpy.types.FCurve],
     actions_users: dict | None = None,

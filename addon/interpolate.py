@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import anim_data, outcome, preset_library, progress
+from . import anim_data, outcome, preset_library, progress, rotation_keys
 from .core import interpolation
 from .core.interpolation import batch
 
@@ -36,11 +36,7 @@ MODES = (
 
 _MODE_TOOLTIPS = {identifier: description for identifier, _, description, _ in MODES}
 
-SCOPES = (
-    ("AUTO", "Auto", "Selected keys in an animation editor; every key of the selected objects elsewhere"),
-    ("SELECTED_KEYS", "Selected Keys", "Selected keys on the visible, editable F-curves of the animation editor"),
-    ("OBJECTS", "Selected Objects", "Every key of the selected objects' F-curves"),
-)
+SCOPES = anim_data.KEY_SCOPES
 
 
 class InterpolationProperties:
@@ -209,6 +205,16 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     preset_family = PRESETS
 
     scope: EnumProperty(name="Scope", items=SCOPES, default="AUTO", description="Which keys to change")
+    quaternion_continuity: BoolProperty(
+        name="Quaternion Continuity", default=True,
+        description="First flip the sign of whole quaternion keys that would turn the long way from the key before "
+        "(Quaternion Continuity): every key's rotation stays as it is",
+    )
+    euler_continuity: BoolProperty(
+        name="Euler Continuity", default=True,
+        description="First take out whole turns and flipped solutions between Euler keys (Euler Continuity): "
+        "every key's rotation stays as it is",
+    )
     channels: StringProperty(
         name="Channels", default="",
         description="Selected Objects only: just the F-curves whose data path or channel matches, "
@@ -237,6 +243,9 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         if self.scope == "OBJECTS":
             layout.prop(self, "channels")
         draw_options(layout, self, self.mode)
+        column = layout.column(heading="Rotations First", align=True)
+        column.prop(self, "quaternion_continuity")
+        column.prop(self, "euler_continuity")
 
     def _options(self) -> interpolation.Options:
         """The core's options from this operator's properties (raises ValueError on bad values)."""
@@ -256,6 +265,26 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         if curves is None:
             self.report({"ERROR"}, f"Nothing to interpolate: {problem}")
             return {"CANCELLED"}
+        # Rotation keys take the short way first; they are put back if the interpolation is refused.
+        rewrites = []
+        try:
+            for prop, wanted in ((rotation_keys.QUATERNION, self.quaternion_continuity),
+                                 (rotation_keys.EULER, self.euler_continuity)):
+                if wanted:
+                    rewrites += rotation_keys.fix(curves, whole_curves, prop)[0]
+        except ValueError as error:
+            self.report({"ERROR"}, f"{error}; nothing was changed")
+            return {"CANCELLED"}
+        rotation_keys.write(rewrites)
+        result = self._interpolate(context, curves, whole_curves, rotation_keys.summary(rewrites))
+        if result == {"CANCELLED"}:
+            rotation_keys.write(rewrites, undo=True)
+        return result
+
+    def _interpolate(self, context: bpy.types.Context, curves: anim_data.CurveSet, whole_curves: bool,
+                     rotations: str) -> set[str]:
+        """Plan every curve, then write them all (``rotations``: what was done to rotation keys first,
+        for the report)."""
         # On twos/threes keeps the keys: only the Stepped F-Modifier changes.
         stepping = self.mode == "STEPPED" and self.step == "EVERY"
         try:
@@ -328,6 +357,8 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         changed += sum(result.changed_keys for result in results)
         added = sum(result.added_keys for result in results)
         message = self._summary(len(batched) + len(singles), changed, added, summary)
+        if rotations:
+            message += f"; {rotations} first"
         self.report({"INFO"}, message)
         outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
         return {"FINISHED"}

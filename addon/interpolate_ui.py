@@ -11,7 +11,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from . import anim_data, preset_library, sidebar
+from . import anim_data, preset_library, rotation_keys, sidebar
 from .core import basis, joins
 from .interpolate import MODES, OPTION_NAMES, PRESETS, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
 
@@ -39,6 +39,10 @@ class _InterpolatePanel:
     def draw(self, context: bpy.types.Context) -> None:
         _draw_mode_buttons(self.layout.grid_flow(row_major=True, columns=2, even_columns=True, align=True),
                            _settings(context))
+        # Rotation keys that take the short way, every key's rotation unchanged.
+        column = self.layout.column(align=True)
+        column.operator(rotation_keys.KEYRIG_OT_quaternion_continuity.bl_idname, icon="ORIENTATION_GIMBAL")
+        column.operator(rotation_keys.KEYRIG_OT_euler_continuity.bl_idname, icon="DRIVER_ROTATIONAL_DIFFERENCE")
 
 
 def _draw_mode_buttons(layout: bpy.types.UILayout, settings: KEYRIG_PG_interpolation) -> None:

@@ -31,9 +31,12 @@ def test_interpolate_panel_has_a_button_per_interpolator_with_the_panel_options(
     (main,) = [cls for cls in _panels(keyrig, space) if cls.bl_label == "Interpolate"]
     layout = RecordingLayout()
     main.draw(SimpleNamespace(layout=layout), bpy.context)
-    buttons = layout.calls["operator"]
+    buttons = [call for call in layout.calls["operator"] if call[0] == "keyrig.interpolate"]
     modes = [item.identifier for item in _operator_rna("keyrig.interpolate").properties["mode"].enum_items]
     assert [button.mode for *_, button in buttons] == modes
+    # Then the rotation fixes, under their own names.
+    assert [call[0] for call in layout.calls["operator"][len(buttons):]] == [
+        "keyrig.quaternion_continuity", "keyrig.euler_continuity"]
     icons = bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items.keys()
     properties = _operator_rna("keyrig.interpolate").properties
     for idname, text, icon, button in buttons:
@@ -48,7 +51,7 @@ def test_each_interpolator_button_describes_its_own_curve_family(keyrig, scene) 
     main.draw(SimpleNamespace(layout=layout), bpy.context)
     operator = keyrig.interpolate.KEYRIG_OT_interpolate
     tooltips = {}
-    for _, text, _, button in layout.calls["operator"]:
+    for _, text, _, button in [call for call in layout.calls["operator"] if call[0] == "keyrig.interpolate"]:
         given = vars(button)
         # As Blender passes a button's properties: those the button set are set.
         properties = SimpleNamespace(preset="", **given, is_property_set=lambda name, given=given: name in given)
@@ -85,12 +88,14 @@ def test_redo_panel_shows_the_mode_options(keyrig, scene) -> None:
                                                             for name in keyrig.interpolate.OPTION_NAMES})
     operator.mode, operator.scope = "TCB", "AUTO"
     operator_type.draw(operator, bpy.context)
-    assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "tension", "continuity", "bias"]
+    rotations = ["quaternion_continuity", "euler_continuity"]
+    assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "tension", "continuity", "bias",
+                                                                   *rotations]
     # The channel filter is the Selected Objects scope's alone.
     operator.layout, operator.scope = RecordingLayout(), "OBJECTS"
     operator_type.draw(operator, bpy.context)
     assert [name for _, name in operator.layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "continuity",
-                                                                   "bias"]
+                                                                   "bias", *rotations]
 
 
 def test_key_and_context_menus_offer_every_interpolator(keyrig, scene) -> None:

@@ -261,7 +261,8 @@ def test_redo_shows_the_preset_values_and_reruns_with_a_changed_option(keyrig, s
     layout = RecordingLayout()
     operator_type.draw(SimpleNamespace(layout=layout, **recorded), bpy.context)
     # The Selected Objects scope shows its channel filter.
-    assert [name for _, name in layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "catmull_rom_end"]
+    assert [name for _, name in layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "catmull_rom_end",
+                                                          "quaternion_continuity", "euler_continuity"]
     # The redo panel after the tension is changed to 0.2: undo, run again with those properties.
     bpy.ops.ed.undo()
     assert bpy.ops.keyrig.interpolate(**{**recorded, "tension": 0.2}) == {"FINISHED"}
