@@ -126,6 +126,15 @@ KEY_SCOPES = (
 )
 
 
+def key_tool_poll(tool: type, context: bpy.types.Context) -> bool:
+    """The poll of a key tool working in KEY_SCOPES: keys in an animation editor, or selected
+    objects; otherwise it says so (``tool.poll_message_set``)."""
+    if getattr(context, "editable_fcurves", None) is not None or context.selected_objects:
+        return True
+    tool.poll_message_set("Select keys in the Graph Editor or Dope Sheet, or select animated objects")
+    return False
+
+
 def editable_curves(
     candidates: list[bpy.types.FCurve],
     actions_users: dict | None = None,

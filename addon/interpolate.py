@@ -230,10 +230,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
-        if getattr(context, "editable_fcurves", None) is not None or context.selected_objects:
-            return True
-        cls.poll_message_set("Select keys in the Graph Editor or Dope Sheet, or select animated objects")
-        return False
+        return anim_data.key_tool_poll(cls, context)
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout

@@ -494,6 +494,4 @@ def unregister() -> None:
     global _handle
     if _handle is not None:
         bpy.utils.unregister_cli_command(_handle)
-        #: It registers no classes, only the command.
-CLASSES = ()
-_handle = None
+        _handle = None

@@ -137,10 +137,7 @@ class _RotationOperator:
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
-        if getattr(context, "editable_fcurves", None) is not None or context.selected_objects:
-            return True
-        cls.poll_message_set("Select keys in the Graph Editor or Dope Sheet, or select animated objects")
-        return False
+        return anim_data.key_tool_poll(cls, context)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         curves, whole_curves, problem = anim_data.gather(context, self.scope)

@@ -50,6 +50,16 @@ def test_the_command_is_registered_while_keyrig_is_enabled(keyrig) -> None:
     assert keyrig.pipeline.COMMAND == "keyrig"
 
 
+def test_disabling_removes_the_command_once(keyrig) -> None:
+    keyrig.pipeline.unregister()
+    try:
+        assert keyrig.pipeline._handle is None
+        keyrig.pipeline.unregister()  # a second time does nothing
+    finally:
+        keyrig.pipeline.register()
+    assert keyrig.pipeline._handle is not None
+
+
 def test_help_lists_every_command_and_each_commands_options(keyrig, capsys) -> None:
     assert keyrig.pipeline.main(["--help"]) == 0
     text = capsys.readouterr().out

@@ -105,27 +105,25 @@ def test_an_euler_wrap_becomes_a_turn_on_and_a_flipped_triple_the_nearer_one(key
         assert max(abs(value) for line in difference for value in line) < 1e-5
 
 
+def refused_with_nothing_changed(run, obj, message: str) -> None:
+    frames = np.linspace(1, 31, 61)
+    before = sampled(obj, "rotation_quaternion", frames)
+    assert run("quaternion_continuity", scope="OBJECTS") == ({"CANCELLED"}, message)
+    assert np.array_equal(sampled(obj, "rotation_quaternion", frames), before)
+
+
 def test_channels_keyed_on_different_frames_are_refused_and_nothing_changes(keyrig, scene, run) -> None:
     obj, _ = quaternion_rig(keyrig, bone=False)
-    curve = fcurves(obj, "rotation_quaternion")[3]
-    curve.keyframe_points.insert(15.0, 0.1)
-    before = sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61))
-    result, message = run("quaternion_continuity", scope="OBJECTS")
-    assert result == {"CANCELLED"}
-    assert message == ('rotation_quaternion in "SpinnerAction": channels W and Z are keyed on different frames '
-                       "(4 and 5 keys; frames only one has: 15); nothing was changed")
-    assert np.array_equal(sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61)), before)
+    fcurves(obj, "rotation_quaternion")[3].keyframe_points.insert(15.0, 0.1)
+    refused_with_nothing_changed(run, obj, 'rotation_quaternion in "SpinnerAction": channels W and Z are keyed on '
+                                 "different frames (4 and 5 keys; frames only one has: 15); nothing was changed")
 
 
 def test_a_group_with_a_locked_channel_is_left_whole(keyrig, scene, run) -> None:
     obj, _ = quaternion_rig(keyrig, bone=False)
     fcurves(obj, "rotation_quaternion")[0].lock = True
-    before = sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61))
-    result, message = run("quaternion_continuity", scope="OBJECTS")
-    assert result == {"CANCELLED"}
-    assert message == ('No whole rotation_quaternion group to change (skipped rotation_quaternion in "SpinnerAction" '
-                       "without channel W (not keyed, or not editable))")
-    assert np.array_equal(sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61)), before)
+    refused_with_nothing_changed(run, obj, 'No whole rotation_quaternion group to change (skipped rotation_quaternion '
+                                 'in "SpinnerAction" without channel W (not keyed, or not editable))')
 
 
 def test_undo_restores_the_flipped_keys(keyrig, scene) -> None:
