@@ -214,6 +214,18 @@ def _first_diff(actual, expected) -> str:
     return f"index {index}: {actual.flat[index]:.7g}, expected {expected.flat[index]:.7g}"
 
 
+def _rotation_kept(label: str, values: np.ndarray, before: np.ndarray) -> np.ndarray:
+    """``values`` with what the interpolators' rotation fixes may do undone where they did it: an
+    Euler channel unwound by whole turns (a triple flipped needs all three channels keyed, which
+    no fault scene does), a quaternion channel's keys negated.  Each key's rotation is the same."""
+    if "rotation_euler[" in label:
+        turns = np.round((values - before) / (2 * np.pi))
+        return values - turns * 2 * np.pi
+    if "rotation_quaternion[" in label:
+        return np.where(np.isclose(values, -before, atol=1e-6), before, values)
+    return values
+
+
 def _retime_findings(work: Plan, before: dict, after: dict) -> list[str]:
     options, operator = work.options, work.operator
     found = []
@@ -299,6 +311,8 @@ def _interpolate_findings(work: Plan, before: dict, after: dict) -> list[str]:
     mode, step = work.options.get("mode"), work.options.get("step")
     for label, keys in before["keys"].items():
         now = after["keys"].get(label)
+        if now is not None and len(now) == len(keys):
+            now = np.column_stack([now[:, 0], _rotation_kept(label, now[:, 1], keys[:, 1]), now[:, 2:]])
         if now is None:
             found.append(f"{label}: the F-curve disappeared")
         elif mode == "BSPLINE":
