@@ -6,10 +6,12 @@ This file only wires modules together: each module registers and unregisters its
 import importlib
 
 from . import (
-    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, node_inputs,
-    outcome, pipeline, pipeline_job, preset_library, retime, retime_ui, rotation_keys, sidebar,
+    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, location_paths,
+    node_inputs, outcome, pipeline, pipeline_job, preset_library, retime, retime_ui, rotation_keys, sidebar,
 )
-from .core import basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, timing
+from .core import (
+    basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, spatial, timing,
+)
 
 if "_RELOAD_ORDER" in locals():
     # Re-running this file (importlib.reload, or Blender's "Reload Scripts") must re-run the
@@ -18,9 +20,9 @@ if "_RELOAD_ORDER" in locals():
         importlib.reload(_module)
 
 _RELOAD_ORDER = (
-    basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation,
-    anim_data, outcome, sidebar, preset_library, rotation_keys, interpolate, interpolate_ui, retime, retime_ui,
-    node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap, pipeline_job, pipeline,
+    basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial,
+    anim_data, outcome, sidebar, preset_library, rotation_keys, location_paths, interpolate, interpolate_ui,
+    retime, retime_ui, node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap, pipeline_job, pipeline,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
 _MODULES = (sidebar, preset_library, rotation_keys, interpolate, interpolate_ui, retime, retime_ui, ffd_operators,

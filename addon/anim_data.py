@@ -214,6 +214,71 @@ def channel_matcher(pattern: str):
     return matches
 
 
+#: The vector properties whose channels form a group, and their channels' names by array index.
+CHANNEL_NAMES = {"location": "XYZ", "rotation_euler": "XYZ", "rotation_quaternion": "WXYZ",
+                 "rotation_axis_angle": "WXYZ", "scale": "XYZ"}
+
+
+@dataclass
+class ChannelGroup:
+    """The channels of one vector property of an object or pose bone in one action (``fcurves[i]``
+    is channel i, or None when it is not in scope)."""
+
+    action: bpy.types.ID
+    data_path: str
+    fcurves: list
+
+    @property
+    def prop(self) -> str:
+        return self.data_path.rpartition(".")[2]
+
+    @property
+    def label(self) -> str:
+        return f'{self.data_path} in "{self.action.name}"'
+
+    def missing(self) -> str:
+        """The channels not in scope, e.g. "W, Z" ("" when the group is whole)."""
+        return ", ".join(CHANNEL_NAMES[self.prop][index] for index, fcurve in enumerate(self.fcurves) if fcurve is None)
+
+
+def channel_groups(fcurves: list[bpy.types.FCurve], prop: str) -> list[ChannelGroup]:
+    """The groups of vector property ``prop`` (a key of CHANNEL_NAMES) among ``fcurves``, of objects
+    and pose bones alike (``location``, ``pose.bones["arm"].location``), in the order their first
+    channel comes."""
+    found: dict[tuple[int, str], ChannelGroup] = {}
+    width = len(CHANNEL_NAMES[prop])
+    for fcurve in fcurves:
+        path = fcurve.data_path
+        if (path == prop or path.endswith("." + prop)) and 0 <= fcurve.array_index < width:
+            key = (fcurve.id_data.as_pointer(), path)
+            if key not in found:
+                found[key] = ChannelGroup(fcurve.id_data, path, [None] * width)
+            found[key].fcurves[fcurve.array_index] = fcurve
+    return list(found.values())
+
+
+@dataclass
+class GroupEdit:
+    """A group's channels (those in scope) before and after a change, ready to write."""
+
+    group: ChannelGroup
+    fcurves: list[bpy.types.FCurve]
+    before: list[Keys]
+    after: list[Keys]
+    keys: int
+    """How many keys (of each channel) change."""
+
+
+def write_edits(edits: list[GroupEdit], undo: bool = False) -> None:
+    """Write the edited keys (with ``undo``, put them back as they were)."""
+    for edit in edits:
+        for fcurve, after, before in zip(edit.fcurves, edit.after, edit.before):
+            if undo:
+                after, before = before, after
+            write_keys(fcurve, after, before, selection=False)
+    tag_changed({edit.group.action for edit in edits})
+
+
 def scene_ids(scene: bpy.types.Scene, exclude: str = "") -> list[bpy.types.ID]:
     """Every ID a scene plays animation from: the scene, its world, each object but those named in
     ``exclude`` (comma-separated), with its data (a camera's lens, a light's power), shape keys and

@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import anim_data, outcome, preset_library, progress, rotation_keys
+from . import anim_data, location_paths, outcome, preset_library, progress, rotation_keys
 from .core import interpolation
 from .core.interpolation import batch
 
@@ -55,6 +55,27 @@ class InterpolationProperties:
             ("REPEAT", "Repeat End Key", "A virtual key repeats the end key's value (half the end chord's slope)"),
             ("REFLECT", "Reflect", "A virtual key mirrors the neighbour through the end key (the end chord's slope)"),
             ("ZERO", "Flat", "Zero slope at the end keys"),
+        ),
+    )
+    path: EnumProperty(
+        name="Path", default="CHANNELS",
+        description="Location keys: each channel in time, or the 3D path through the keys as one curve",
+        items=(
+            ("CHANNELS", "Channels", "Each channel its own spline in time (every other channel is always this)"),
+            ("UNIFORM", "Uniform Path", "The 3D path through the location keys, knots evenly spaced "
+             "(may loop or cusp where keys are unevenly spaced)"),
+            ("CENTRIPETAL", "Centripetal Path", "The 3D path through the location keys, knots by the square "
+             "root of the distance: never a cusp or a loop within a segment"),
+            ("CHORDAL", "Chordal Path", "The 3D path through the location keys, knots by the distance"),
+        ),
+    )
+    path_timing: EnumProperty(
+        name="Timing", default="KEEP_FRAMES", description="How a 3D path's keys sit in time",
+        items=(
+            ("KEEP_FRAMES", "Keep Frames", "Keys stay on their frames; the path turns smoothly at each key (G1) but "
+             "the speed may change there, so the handles are Free"),
+            ("ROVE", "Rove", "The keys between the first and last move in time, in proportion along the path, "
+             "so the speed never jumps at a key (C1), like roving keyframes"),
         ),
     )
     natural_end: EnumProperty(
@@ -144,7 +165,7 @@ class InterpolationProperties:
 
 #: The options each mode reads (the redo panel shows these; the batch CLI takes only these with --mode).
 MODE_OPTIONS = {
-    "CATMULL_ROM": ("tension", "catmull_rom_end"),
+    "CATMULL_ROM": ("tension", "catmull_rom_end", "path", "path_timing"),
     "NATURAL": ("natural_end",),
     "BSPLINE": ("bspline_knots",),
     "LINEAR": (),
@@ -155,9 +176,9 @@ MODE_OPTIONS = {
     "TCB": ("tension", "continuity", "bias"),
 }
 OPTION_NAMES = tuple(InterpolationProperties.__annotations__)
-# The options the core's plan() takes: the mode is passed on its own, and stepping on twos or
-# threes is a Stepped F-Modifier the operator adds, not a key change.
-_CORE_OPTIONS = tuple(name for name in OPTION_NAMES if name not in {"mode", "step_every"})
+# The options the core's plan() takes: the mode is passed on its own, stepping on twos or threes
+# is a Stepped F-Modifier the operator adds, not a key change, and a 3D path is location_paths'.
+_CORE_OPTIONS = tuple(name for name in OPTION_NAMES if name not in {"mode", "step_every", "path", "path_timing"})
 
 #: Interpolation presets set the mode and its options, in the Interpolate panel and the operator.
 PRESETS = preset_library.Family("interpolation", "Interpolation", settings="keyrig_interpolation", keys=OPTION_NAMES)
@@ -175,6 +196,8 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
             row.enabled = properties.ease_shape == "CUBIC"
         elif name == "step_every":
             row.enabled = properties.step == "EVERY"
+        elif name == "path_timing":
+            row.enabled = properties.path != "CHANNELS"
         elif name in {"tangent_unit", "tangent_in", "weight_in", "broken"}:
             row.enabled = properties.tangent_type == "CUSTOM"
         elif name in {"tangent_out", "weight_out"}:
@@ -262,26 +285,39 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         if curves is None:
             self.report({"ERROR"}, f"Nothing to interpolate: {problem}")
             return {"CANCELLED"}
-        # Rotation keys take the short way first; they are put back if the interpolation is refused.
-        rewrites = []
+        # Rotation keys take the short way first, and location groups may take their 3D path; both
+        # are planned before anything is written, and put back if the interpolation is refused.
+        edits, notes = [], []
         try:
             for prop, wanted in ((rotation_keys.QUATERNION, self.quaternion_continuity),
                                  (rotation_keys.EULER, self.euler_continuity)):
                 if wanted:
-                    rewrites += rotation_keys.fix(curves, whole_curves, prop)[0]
+                    edits += rotation_keys.fix(curves, whole_curves, prop)[0]
+            rotations = rotation_keys.summary(edits)
+            if self.mode == "CATMULL_ROM" and self.path != "CHANNELS":
+                paths, moved, left = location_paths.plan(curves, whole_curves, self.path, self.path_timing,
+                                                         self.catmull_rom_end, self.tension)
+                edits += paths
+                notes.append(location_paths.summary(paths, self.path, self.path_timing, moved, left))
+                along = {fcurve.as_pointer() for edit in paths for fcurve in edit.fcurves}
+                curves.fcurves = [fcurve for fcurve in curves.fcurves if fcurve.as_pointer() not in along]
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
-        rotation_keys.write(rewrites)
-        result = self._interpolate(context, curves, whole_curves, rotation_keys.summary(rewrites))
+        if rotations:
+            notes.append(f"{rotations} first")
+        anim_data.write_edits(edits)
+        paths_alone = any(edit.group.prop == "location" for edit in edits)
+        result = self._interpolate(context, curves, whole_curves, [note for note in notes if note], paths_alone)
         if result == {"CANCELLED"}:
-            rotation_keys.write(rewrites, undo=True)
+            anim_data.write_edits(edits, undo=True)
         return result
 
     def _interpolate(self, context: bpy.types.Context, curves: anim_data.CurveSet, whole_curves: bool,
-                     rotations: str) -> set[str]:
-        """Plan every curve, then write them all (``rotations``: what was done to rotation keys first,
-        for the report)."""
+                     notes: list[str], paths_alone: bool) -> set[str]:
+        """Plan every curve, then write them all.  ``notes`` say what was done first (rotation keys,
+        3D paths) for the report; with ``paths_alone``, 3D paths were written, and no other curve
+        to interpolate is no refusal."""
         # On twos/threes keeps the keys: only the Stepped F-Modifier changes.
         stepping = self.mode == "STEPPED" and self.step == "EVERY"
         try:
@@ -318,6 +354,12 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
             elif wanted:
                 planned.append(index)
         summary = curves.skipped_text()
+        if not planned and paths_alone:
+            label = next(item[1] for item in MODES if item[0] == self.mode)
+            message = f"{label}: " + "; ".join(notes + ([summary] if summary else []))
+            self.report({"INFO"}, message)
+            outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
+            return {"FINISHED"}
         if not planned:
             self.report({"ERROR"}, "No keys to interpolate" + (f" ({summary})" if summary else ""))
             return {"CANCELLED"}
@@ -354,8 +396,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         changed += sum(result.changed_keys for result in results)
         added = sum(result.added_keys for result in results)
         message = self._summary(len(batched) + len(singles), changed, added, summary)
-        if rotations:
-            message += f"; {rotations} first"
+        message += "".join(f"; {note}" for note in notes)
         self.report({"INFO"}, message)
         outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
         return {"FINISHED"}

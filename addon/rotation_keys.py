@@ -10,9 +10,6 @@ with it.  ``keyrig.interpolate`` runs both first on the groups in its scope (its
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass
-
 import bpy
 import numpy as np
 from bpy.props import EnumProperty
@@ -21,49 +18,11 @@ from . import anim_data
 from .core import rotation
 from .core.interpolation import Keys
 
-#: The properties whose channels are fixed, and how many channels each has.
+#: The properties whose channels are fixed.
 QUATERNION, EULER = "rotation_quaternion", "rotation_euler"
-_WIDTH = {QUATERNION: 4, EULER: 3}
-_CHANNEL_NAMES = {QUATERNION: "WXYZ", EULER: "XYZ"}
 
 
-@dataclass
-class Group:
-    """The channels of one rotation property in one action (``fcurves[i]`` is channel i, or None
-    when it is not in scope)."""
-
-    action: bpy.types.ID
-    data_path: str
-    fcurves: list
-
-    @property
-    def prop(self) -> str:
-        return self.data_path.rpartition(".")[2]
-
-    @property
-    def label(self) -> str:
-        return f'{self.data_path} in "{self.action.name}"'
-
-    def missing(self) -> str:
-        return ", ".join(_CHANNEL_NAMES[self.prop][index] for index, fcurve in enumerate(self.fcurves) if fcurve is None)
-
-
-def groups(fcurves: list[bpy.types.FCurve], prop: str) -> list[Group]:
-    """The ``prop`` groups (``rotation_quaternion`` or ``rotation_euler``) among ``fcurves``, of
-    objects and pose bones alike, in the order their first channel comes."""
-    found: dict[tuple[int, str], Group] = {}
-    width = _WIDTH[prop]
-    for fcurve in fcurves:
-        path = fcurve.data_path
-        if (path == prop or path.endswith("." + prop)) and 0 <= fcurve.array_index < width:
-            key = (fcurve.id_data.as_pointer(), path)
-            if key not in found:
-                found[key] = Group(fcurve.id_data, path, [None] * width)
-            found[key].fcurves[fcurve.array_index] = fcurve
-    return list(found.values())
-
-
-def euler_order(group: Group, users: list[bpy.types.ID]) -> str | None:
+def euler_order(group: anim_data.ChannelGroup, users: list[bpy.types.ID]) -> str | None:
     """The Euler order the group's keys play in (the object's or pose bone's rotation mode), or
     None when its owner is not found or does not rotate by Euler angles."""
     owner_path = group.data_path.rpartition(".")[0]
@@ -77,34 +36,23 @@ def euler_order(group: Group, users: list[bpy.types.ID]) -> str | None:
     return None
 
 
-@dataclass
-class Rewrite:
-    """A group's channels (those in scope) before and after, ready to write."""
-
-    group: Group
-    fcurves: list[bpy.types.FCurve]
-    before: list[Keys]
-    after: list[Keys]
-    keys: int
-
-
 def _rewritten(keys: Keys, changed: np.ndarray, scale: np.ndarray, offset: np.ndarray) -> Keys:
     """``keys`` with the ``changed`` keys' values and handle values mapped by v -> scale·v + offset."""
-    result = Keys(**{field.name: getattr(keys, field.name).copy() for field in dataclasses.fields(Keys)})
+    result = keys.copy()
     for name in ("co", "handle_left", "handle_right"):
         values = getattr(result, name)
         values[changed, 1] = scale[changed] * values[changed, 1] + offset[changed]
     return result
 
 
-def plan(group: Group, whole_curves: bool, users: list[bpy.types.ID]) -> Rewrite | None:
+def plan(group: anim_data.ChannelGroup, whole_curves: bool, users: list[bpy.types.ID]) -> anim_data.GroupEdit | None:
     """The group's keys rewritten the short way, or None when none needs it.  An Euler group with
     channels out of scope has whole turns taken out of each channel it has (right for every
     order); a quaternion group must be whole.  ValueError naming the group when its channels are
     keyed on different frames."""
     present = [index for index, fcurve in enumerate(group.fcurves) if fcurve is not None]
     before = [anim_data.read_keys(group.fcurves[index]) for index in present]
-    names = [_CHANNEL_NAMES[group.prop][index] for index in present]
+    names = [anim_data.CHANNEL_NAMES[group.prop][index] for index in present]
     rotation.check_keyed_together(names, [keys.co[:, 0] for keys in before], group.label)
     movable = np.ones(len(before[0].co), dtype=bool) if whole_curves else np.any([keys.select for keys in before], axis=0)
     values = np.column_stack([keys.co[:, 1] for keys in before]).astype(np.float64)
@@ -126,7 +74,7 @@ def plan(group: Group, whole_curves: bool, users: list[bpy.types.ID]) -> Rewrite
         return None
     offsets = [fixed[:, column] - scales[column] * values[:, column] for column in range(len(present))]
     after = [_rewritten(keys, changed, scale, offset) for keys, scale, offset in zip(before, scales, offsets)]
-    return Rewrite(group, [group.fcurves[index] for index in present], before, after, int(changed.sum()))
+    return anim_data.GroupEdit(group, [group.fcurves[index] for index in present], before, after, int(changed.sum()))
 
 
 class _RotationOperator:
@@ -152,7 +100,7 @@ class _RotationOperator:
         if not count:
             self.report({"ERROR"}, f"No whole {self.prop} group to change" + (f" ({skipped})" if skipped else ""))
             return {"CANCELLED"}
-        write(rewrites)
+        anim_data.write_edits(rewrites)
         keys = sum(rewrite.keys for rewrite in rewrites)
         message = (f"{self.bl_label}: {keys} key{'s' if keys != 1 else ''} rewritten in {len(rewrites)} of "
                    f"{count} {self.prop} group{'s' if count != 1 else ''}")
@@ -160,11 +108,11 @@ class _RotationOperator:
         return {"FINISHED"}
 
 
-def fix(curves: anim_data.CurveSet, whole_curves: bool, prop: str) -> tuple[list[Rewrite], str, int]:
+def fix(curves: anim_data.CurveSet, whole_curves: bool, prop: str) -> tuple[list[anim_data.GroupEdit], str, int]:
     """``(rewrites, skipped, groups)`` for the ``prop`` groups among ``curves``: every rewrite
     planned before any is written (ValueError naming a group keyed on different frames), the
     groups left alone and why, and how many whole groups there were."""
-    found = groups(curves.fcurves, prop)
+    found = anim_data.channel_groups(curves.fcurves, prop)
     users = anim_data.action_users({group.action for group in found if isinstance(group.action, bpy.types.Action)})
     rewrites, incomplete = [], []
     for group in found:
@@ -178,17 +126,7 @@ def fix(curves: anim_data.CurveSet, whole_curves: bool, prop: str) -> tuple[list
     return rewrites, skipped, len(found) - len(incomplete)
 
 
-def write(rewrites: list[Rewrite], undo: bool = False) -> None:
-    """Write the rewritten keys (with ``undo``, put the keys back as they were)."""
-    for rewrite in rewrites:
-        for fcurve, after, before in zip(rewrite.fcurves, rewrite.after, rewrite.before):
-            if undo:
-                after, before = before, after
-            anim_data.write_keys(fcurve, after, before, selection=False)
-    anim_data.tag_changed({rewrite.group.action for rewrite in rewrites})
-
-
-def summary(rewrites: list[Rewrite]) -> str:
+def summary(rewrites: list[anim_data.GroupEdit]) -> str:
     """E.g. "2 quaternion keys flipped, 1 Euler key unwound" ("" for none)."""
     counts = {QUATERNION: 0, EULER: 0}
     for rewrite in rewrites:

@@ -30,6 +30,7 @@ INTERPOLATORS = {
     "Flat": dict(mode="TANGENT", tangent_type="FLAT"),
     "Plateau": dict(mode="TANGENT", tangent_type="PLATEAU"),
     "Snappy": dict(mode="CATMULL_ROM", tension=0.5),
+    "Centripetal Path": dict(mode="CATMULL_ROM", path="CENTRIPETAL"),
     "Overshoot-free": dict(mode="MONOTONE"),
 }
 FRAME_RATES = {
@@ -50,7 +51,7 @@ def test_the_shipped_presets_are_the_ones_the_issue_asks_for(keyrig, scene) -> N
     library = keyrig.preset_library
     # Listed in natural order, case aside.
     assert library.names("interpolation") == [
-        "Ease In-Out Cubic", "Ease In-Out Sine", "Flat", "Linear", "Overshoot-free", "Plateau", "Smooth C2",
+        "Centripetal Path", "Ease In-Out Cubic", "Ease In-Out Sine", "Flat", "Linear", "Overshoot-free", "Plateau", "Smooth C2",
         "Smoothed", "Snappy", "Spline", "Stepped", "Stepped on Twos"]
     assert sorted(library.names("interpolation")) == sorted(INTERPOLATORS) == shipped_names("interpolation")
     for name, expected in INTERPOLATORS.items():
@@ -262,7 +263,8 @@ def test_redo_shows_the_preset_values_and_reruns_with_a_changed_option(keyrig, s
     operator_type.draw(SimpleNamespace(layout=layout, **recorded), bpy.context)
     # The Selected Objects scope shows its channel filter.
     assert [name for _, name in layout.calls["prop"]] == ["mode", "scope", "channels", "tension", "catmull_rom_end",
-                                                          "quaternion_continuity", "euler_continuity"]
+                                                          "path", "path_timing", "quaternion_continuity",
+                                                          "euler_continuity"]
     # The redo panel after the tension is changed to 0.2: undo, run again with those properties.
     bpy.ops.ed.undo()
     assert bpy.ops.keyrig.interpolate(**{**recorded, "tension": 0.2}) == {"FINISHED"}
