@@ -6,7 +6,9 @@ Installs the KeyRig built from this checkout into a private Blender user folder,
   its scene "FFD" holds Suzanne bent by the notes' (2, 3, 4) Bernstein lattice;
 - ``interpolators.png``: each ball's height as Blender evaluates it;
 - ``retiming.png``: a ball converted from 24 to 30 fps and one slowed in with pins, in real time;
-- ``ffd.png``: the FFD scene rendered with Cycles on the CPU.
+- ``ffd.png``: the FFD scene rendered with Cycles on the CPU;
+- ``spatial-paths.png``: a figure eight through 8 uneven keys, per channel, uniform and centripetal
+  3D paths, as Blender evaluates each (the three balls fly in front of the row in ``demo.blend``).
 """
 
 from __future__ import annotations
@@ -32,12 +34,14 @@ def main(argv: list[str] | None = None) -> None:
     from ffd import build_ffd_scene, render_ffd
     from interpolators import build_balls, plot_interpolators
     from retiming import build_retimed_balls, plot_retiming
+    from spatial import build_flyers, plot_spatial_paths
 
     keyrig = installed.keyrig()
     print(plot_basis_functions(args.out / "basis-functions.png"))
     bpy.ops.wm.read_homefile(use_empty=True)
     balls = build_balls(keyrig)
     retimed = build_retimed_balls(keyrig)
+    flyers = build_flyers(keyrig)
     bpy.context.scene.frame_end = 60
     ffd_scene = build_ffd_scene(keyrig)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -45,6 +49,7 @@ def main(argv: list[str] | None = None) -> None:
     print(args.out / "demo.blend")
     print(plot_interpolators(keyrig, balls, args.out / "interpolators.png"))
     print(plot_retiming(keyrig, retimed, args.out / "retiming.png"))
+    print(plot_spatial_paths(keyrig, flyers, args.out / "spatial-paths.png"))
     print(render_ffd(ffd_scene, args.out / "ffd.png"))
 
 
