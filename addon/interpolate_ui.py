@@ -112,12 +112,66 @@ class _ContinuityPanel:
                 box.label(text=f"frame {frames[join]:g}: {text}")
             if len(rough) > _JOINS_LISTED:
                 box.label(text=f"... and {len(rough) - _JOINS_LISTED} more")
+        siblings = getattr(context, "visible_fcurves", None) or []
+        path = _path_table(fcurve, siblings)
+        if path is not None:
+            frames, classes = path
+            box = layout.box().column(align=True)
+            box.label(text=f"{fcurve.data_path} as a 3D path: {len(classes)} joins")
+            for name in ("c1", "g1"):
+                count = sum(bool(join and getattr(join, name)) for join in classes)
+                box.label(text=f"{name.upper()} ({'velocity' if name == 'c1' else 'direction'}): {count} of {len(classes)}")
+            kinks = [(frame, join) for frame, join in zip(frames, classes) if not (join and join.c1)]
+            for frame, join in kinks[:_JOINS_LISTED]:
+                box.label(text=f"frame {frame:g}: {join if join else 'not polynomial'}")
+            if len(kinks) > _JOINS_LISTED:
+                box.label(text=f"... and {len(kinks) - _JOINS_LISTED} more")
 
 
 def continuity_of(fcurve: bpy.types.FCurve) -> list:
     """``basis.Continuity`` (or None) at each interior key of ``fcurve``: the public read-out."""
     keys = anim_data.read_keys(fcurve)
     return joins.join_continuity(keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
+
+
+def location_group(fcurve: bpy.types.FCurve, fcurves) -> list[bpy.types.FCurve] | None:
+    """The x, y and z F-curves of the location group ``fcurve`` is a channel of, found among
+    ``fcurves`` (its action's, or an editor's visible ones), or None when it is not a location
+    channel or its group is not whole."""
+    groups = anim_data.channel_groups([fcurve], "location")
+    if not groups:
+        return None
+    group = anim_data.channel_groups([each for each in fcurves if each.id_data == fcurve.id_data
+                                      and each.data_path == fcurve.data_path], "location")
+    return None if not group or group[0].missing() else list(group[0].fcurves)
+
+
+def path_continuity_of(fcurve: bpy.types.FCurve, fcurves) -> list | None:
+    """``basis.Continuity`` (or None) at each interior key of the 3D path ``fcurve``'s location
+    group makes (its siblings found among ``fcurves``): C1 where the velocity is continuous, G1
+    where the direction is.  None when it has no whole group keyed on shared frames."""
+    table = _path_table(fcurve, fcurves)
+    return None if table is None else table[1]
+
+
+_last_path: dict[str, object] = {"signature": b"", "result": None}
+
+
+def _path_table(fcurve: bpy.types.FCurve, fcurves) -> tuple | None:
+    """(the interior keys' frames, path_continuity_of) for the panel, recomputed only when the
+    group's keys changed."""
+    channels = location_group(fcurve, fcurves)
+    if channels is None:
+        return None
+    shapes = [anim_data.read_shape(channel) for channel in channels]
+    signature = b"".join(array.tobytes() for shape in shapes for array in shape)
+    if signature != _last_path["signature"]:
+        try:
+            result = (shapes[0][0][1:-1, 0], joins.path_continuity(shapes))
+        except ValueError:
+            result = None
+        _last_path.update(signature=signature, result=result)
+    return _last_path["result"]
 
 
 # The panel redraws often: keep the last table, keyed on the key data itself (not on Blender

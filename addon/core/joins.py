@@ -169,3 +169,41 @@ def join_table(co, handle_left, handle_right, interpolation, tolerance: float = 
         same_curvature = _cross_squared(f_end, excess) <= tolerance**2 * ends_dot * scale
     g2 = c2 | (g1 & regular & same_curvature)
     return {"classified": classified, "c0": c0, "c1": c1, "c2": c2, "g1": g1, "g2": g2}
+
+
+def path_continuity(
+    channels: Sequence[tuple[Sequence[_Point], Sequence[_Point], Sequence[_Point], Sequence[int]]],
+    tolerance: float = TOLERANCE,
+) -> list[basis.Continuity | None]:
+    """The continuity in time, at each interior key, of the path several channels keyed on the same
+    frames make together (a location's x, y and z): each channel given as join_continuity takes it,
+    ``(co, handle_left, handle_right, interpolation)``.  Both sides' positions and their first two
+    derivatives in time are the channels' own, as vectors, so C1 says the velocity is continuous
+    and G1 that the path's direction is; None where a side of any channel is not polynomial or has
+    a zero-length handle at the key.  ValueError naming ``channels`` unless they share frames."""
+    frames = [np.asarray(co, dtype=float)[:, 0] for co, *_ in channels]
+    if not channels or any(len(other) != len(frames[0]) or not np.array_equal(other, frames[0]) for other in frames):
+        raise ValueError("channels: a path needs one or more channels keyed on the same frames")
+    sides = []
+    for co, handle_left, handle_right, interpolation in channels:
+        points = [tuple(map(float, point)) for point in co]
+        segments = [
+            segment_coefficients(points[k], tuple(map(float, handle_right[k])), tuple(map(float, handle_left[k + 1])),
+                                 points[k + 1], int(interpolation[k]))
+            for k in range(len(points) - 1)
+        ]
+        sides.append([
+            (_time_taylor(left, 1, ends_here=True) if left is not None else None,
+             _time_taylor(right, 0, ends_here=False) if right is not None else None)
+            for left, right in zip(segments, segments[1:])
+        ])
+    results: list[basis.Continuity | None] = []
+    for joins_at_key in zip(*sides):
+        if any(ending is None or starting is None for ending, starting in joins_at_key):
+            results.append(None)
+            continue
+        # Each quadratic's coefficients are (frame, value) pairs: the path takes the values.
+        ending = tuple(tuple(ending[power][1] for ending, _ in joins_at_key) for power in range(3))
+        starting = tuple(tuple(starting[power][1] for _, starting in joins_at_key) for power in range(3))
+        results.append(basis.continuity(ending, starting, tolerance))
+    return results

@@ -112,3 +112,15 @@ def test_the_path_options_are_in_the_redo_panel_and_presets(keyrig, scene) -> No
     assert {"path", "path_timing"} <= set(keyrig.interpolate.PRESETS.keys)
     assert "Say" not in bpy.ops.keyrig.interpolate.get_rna_type().properties["path_timing"].enum_items["KEEP_FRAMES"].description
     assert "Free" in bpy.ops.keyrig.interpolate.get_rna_type().properties["path_timing"].enum_items["KEEP_FRAMES"].description
+
+
+def test_the_continuity_panel_reads_the_path_g1_kept_and_c1_roving(keyrig, scene, run) -> None:
+    ball = flyer(keyrig)
+    curves = channels(ball)
+    for timing, c1 in (("KEEP_FRAMES", False), ("ROVE", True)):
+        assert run("interpolate", mode="CATMULL_ROM", path="CENTRIPETAL", path_timing=timing, scope="OBJECTS")[0] == {
+            "FINISHED"}
+        classes = keyrig.interpolate_ui.path_continuity_of(curves[1], channels(ball))
+        assert len(classes) == len(FRAMES) - 2 and all(join.g1 for join in classes)
+        assert all(join.c1 for join in classes) is c1
+    assert keyrig.interpolate_ui.path_continuity_of(curves[1], curves[:2]) is None  # z is not among them

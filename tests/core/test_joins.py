@@ -86,3 +86,39 @@ def test_the_join_table_of_two_keys_is_empty() -> None:
     keys = interpolation.Keys.from_points(FRAMES[:2], VALUES[:2])
     table = joins.join_table(keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
     assert all(len(column) == 0 for column in table.values())
+
+
+def test_a_keep_frames_path_is_g1_and_a_roving_one_c1_at_every_key() -> None:
+    from core import spatial
+
+    rng = np.random.default_rng(4)
+    frames = np.cumsum(rng.uniform(2.0, 9.0, 7))
+    points = np.cumsum(rng.normal(size=(7, 3)) * rng.uniform(0.2, 3.0, (7, 1)), axis=0)
+
+    def classes(timing: str) -> list:
+        channels, _ = spatial.plan_path(frames, points, "CENTRIPETAL", timing)
+        return joins.path_continuity([(keys.co, keys.handle_left, keys.handle_right, keys.interpolation)
+                                      for keys in channels])
+
+    kept = classes("KEEP_FRAMES")
+    assert all(join.g1 for join in kept) and not all(join.c1 for join in kept)
+    assert all(join.c1 and join.g1 for join in classes("ROVE"))
+
+
+def linear_channel(values: list[float], frames: list[float] | None = None) -> tuple:
+    keys = interpolation.Keys.from_points(np.array(frames or [0.0, 10.0, 20.0][:len(values)]), np.array(values),
+                                          interpolation=interpolation.INTERPOLATION_LINEAR)
+    return keys.co, keys.handle_left, keys.handle_right, keys.interpolation
+
+
+def test_a_path_turning_a_corner_is_not_g1_there() -> None:
+    # x rises throughout while y rises then falls: the path turns a corner at the middle key.
+    result = joins.path_continuity([linear_channel([0.0, 1.0, 2.0]), linear_channel([0.0, 1.0, 0.0])])
+    assert len(result) == 1 and result[0].c0 and not result[0].g1
+    # Both rising on: a straight line through the key, C1.
+    assert joins.path_continuity([linear_channel([0.0, 1.0, 2.0]), linear_channel([0.0, 2.0, 4.0])])[0].c1
+
+
+def test_channels_on_different_frames_are_refused() -> None:
+    with pytest.raises(ValueError, match="^channels: a path needs"):
+        joins.path_continuity([linear_channel([0.0, 1.0, 2.0]), linear_channel([0.0, 1.0], frames=[0.0, 5.0])])
