@@ -1,5 +1,5 @@
-"""Run in a fresh interpreter by test_native_output.py: every interpolator's keys and a mesh under
-a moved FFD cage, saved, must evaluate identically once KeyRig is uninstalled and the file is
+"""Run in a fresh interpreter by test_native_output.py: every interpolator's keys (a 3D path and
+quaternions flipped the short way among them) and a mesh under a moved FFD cage, saved, must evaluate identically once KeyRig is uninstalled and the file is
 opened again; a mesh whose moved cage lost its rest positions stays exactly as it is.
 
 Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
@@ -46,6 +46,16 @@ def main(zip_path: str, blend_path: str) -> None:
     for name, case in CASES.items():
         key_ball(keyrig, name)
         assert bpy.ops.keyrig.interpolate(scope="OBJECTS", **case) == {"FINISHED"}, name
+    # A location group along its roving 3D path, and a quaternion rotation flipped the short way.
+    flyer = key_ball(keyrig, "Flyer")
+    keyrig.anim_data.insert_keys(flyer, "location", 1, FRAMES, np.sin(FRAMES))
+    keyrig.anim_data.insert_keys(flyer, "rotation_quaternion", 0, FRAMES, np.cos(FRAMES / 4))
+    for index in (1, 2, 3):
+        keyrig.anim_data.insert_keys(flyer, "rotation_quaternion", index, FRAMES, np.sin(FRAMES / 4) / 3)
+    assert bpy.ops.keyrig.interpolate(scope="OBJECTS", mode="CATMULL_ROM", path="CENTRIPETAL",
+                                      path_timing="ROVE") == {"FINISHED"}
+    done = keyrig.outcome.last().message
+    assert "1 location group along the centripetal path" in done and "quaternion keys flipped first" in done, done
     written = evaluations()
     names = [f"Deformed {basis}" for basis in ("BERNSTEIN", "BSPLINE", "LINEAR")]
     for name in names:
@@ -63,7 +73,7 @@ def main(zip_path: str, blend_path: str) -> None:
     assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
     bpy.ops.wm.open_mainfile(filepath=blend_path)
     reopened = evaluations()
-    assert reopened.keys() == written.keys() and len(written) == 2 * len(CASES), sorted(reopened)
+    assert reopened.keys() == written.keys() and len(written) == 2 * len(CASES) + 7, sorted(reopened)
     for key, values in written.items():
         assert reopened[key] == values, key
     for name, positions in meshes.items():
