@@ -208,6 +208,48 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
 _MOVES_KEY_VALUES = {"BSPLINE"}
 
 
+QUATERNION = "rotation_quaternion"
+
+
+def _is_quaternion(fcurve: bpy.types.FCurve) -> bool:
+    return fcurve.data_path == QUATERNION or fcurve.data_path.endswith("." + QUATERNION)
+
+
+def _unit_quaternions(singles: list) -> float | None:
+    """Put the quaternion keys an approximating mode changed back on unit length: each such key's
+    four values divided by their norm, its handles moving with it (the slopes stay).  ``singles``
+    are the planned ``(fcurve, result, keys_before)``; returns the largest |1 - |q|| corrected, or
+    None when no quaternion key changed."""
+    groups: dict[tuple[int, str], dict[int, tuple]] = {}
+    for fcurve, result, before in singles:
+        if result is not None and _is_quaternion(fcurve):
+            groups.setdefault((fcurve.id_data.as_pointer(), fcurve.data_path), {})[fcurve.array_index] = (result, before)
+    correction = None
+    for channels in groups.values():
+        if sorted(channels) != [0, 1, 2, 3] or len({len(result.keys.co) for result, _ in channels.values()}) != 1:
+            continue
+        planned = [channels[index][0].keys for index in range(4)]
+        values = np.column_stack([keys.co[:, 1] for keys in planned])
+        moved = np.zeros(len(values), dtype=bool)
+        for keys, (_, before) in zip(planned, (channels[index] for index in range(4))):
+            if len(before.co) != len(keys.co):
+                moved[:] = True
+            else:
+                moved |= keys.co[:, 1] != before.co[:, 1]
+        norms = np.linalg.norm(values, axis=1)
+        fixable = moved & (norms > 0)
+        if not fixable.any():
+            continue
+        for column, keys in enumerate(planned):
+            shift = np.where(fixable, values[:, column] / np.where(fixable, norms, 1.0) - values[:, column], 0.0)
+            for name in ("co", "handle_left", "handle_right"):
+                shifted = np.array(getattr(keys, name), dtype=np.float64)  # never an array the keys before share
+                shifted[:, 1] += shift
+                setattr(keys, name, shifted)
+        correction = max(correction or 0.0, float(np.abs(1.0 - norms[fixable]).max()))
+    return correction
+
+
 def _set_stepped_modifier(fcurve: bpy.types.FCurve, every: int, first_frame: float) -> None:
     """Play ``fcurve`` on ``every``s (twos, threes...) with one Stepped F-Modifier aligned to its
     first key; ``every`` = 1 removes the stepping."""
@@ -328,13 +370,17 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         # Plan every curve before writing any: one bad curve cancels the whole operation.
         eligible = []
         moves_values = self.mode in _MOVES_KEY_VALUES
+        # Component by component, an approximating curve takes quaternion keys off unit length: it
+        # takes whole quaternion groups only, and their keys are normalised after planning.
+        whole_quaternions = {fcurve.as_pointer() for group in anim_data.channel_groups(curves.fcurves, QUATERNION)
+                             if not group.missing() for fcurve in group.fcurves} if moves_values else set()
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
                 curves.skip("with modifiers (their keys are not what plays back)", fcurve)
                 continue
-            if moves_values and fcurve.data_path.endswith("rotation_quaternion"):
-                # Component by component, an approximating curve takes the keys off unit length.
-                curves.skip("with quaternion keys (B-spline would take them off unit length)", fcurve)
+            if moves_values and _is_quaternion(fcurve) and fcurve.as_pointer() not in whole_quaternions:
+                curves.skip("with quaternion keys outside a whole rotation_quaternion group "
+                            "(B-spline would take them off unit length)", fcurve)
                 continue
             eligible.append(fcurve)
         co, offsets = anim_data.read_co(eligible)
@@ -380,6 +426,10 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
                 self.report({"WARNING"}, "Nothing to interpolate: a segment changes only when both its keys are "
                             "selected, and no selected key has a selected neighbour")
                 return {"CANCELLED"}
+            if moves_values:
+                correction = _unit_quaternions(singles)
+                if correction is not None:
+                    notes = [*notes, f"quaternion keys normalised (largest correction {correction:.3g})"]
             update(1)
             if batched:
                 anim_data.write_whole(batched, whole_plan)

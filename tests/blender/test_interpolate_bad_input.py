@@ -111,16 +111,24 @@ def test_muted_curves_are_skipped_byte_for_byte(keyrig, scene, run, reports) -> 
     assert muted.keyframe_points[-1].co.x == pytest.approx(39.0)
 
 
-def test_bspline_skips_quaternion_curves_and_says_why(keyrig, scene, run, reports) -> None:
+def test_bspline_keeps_a_whole_quaternion_group_unit_and_skips_a_partial_one(keyrig, scene, run, reports) -> None:
     ball = key_ball(keyrig)
     ball.rotation_mode = "QUATERNION"
     for frame, angle in ((1, 0.0), (8, 1.0), (15, 2.5), (20, 0.5)):
         ball.rotation_quaternion = (np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0)
         ball.keyframe_insert("rotation_quaternion", frame=frame)
+    assert run(mode="BSPLINE") == {"FINISHED"}
+    quaternions = np.column_stack([keys.co[:, 1] for path, keys in sorted(
+        (path, keyrig.anim_data.read_keys(fcurve)) for path, fcurve in curves_of(keyrig, ball).items()
+        if path[0] == "rotation_quaternion")])
+    np.testing.assert_allclose(np.linalg.norm(quaternions, axis=1), 1.0, rtol=0, atol=1e-6)
+    assert "; quaternion keys normalised (largest correction " in reports[0][1]
+    curves_of(keyrig, ball)[("rotation_quaternion", 3)].lock = True
     before = {path: keys for path, keys in snapshot(keyrig, ball).items() if path[0] == "rotation_quaternion"}
     assert run(mode="BSPLINE") == {"FINISHED"}
     assert {path: keys for path, keys in snapshot(keyrig, ball).items() if path[0] == "rotation_quaternion"} == before
-    assert reports[0][1].endswith("skipped 4 F-curves with quaternion keys (B-spline would take them off unit length)")
+    assert ("3 F-curves with quaternion keys outside a whole rotation_quaternion group (B-spline would take them "
+            "off unit length)") in reports[-1][1]
 
 
 def test_curves_with_modifiers_are_skipped(keyrig, scene, run, reports) -> None:

@@ -179,3 +179,27 @@ def test_a_wheel_keyed_on_one_euler_channel_unwinds_it(keyrig, scene, run) -> No
     # Each key 170° on from the one before: the wheel keeps turning the way it was going.
     np.testing.assert_allclose(np.degrees([point.co[1] for point in curve.keyframe_points]), [0, 170, 340, 510],
                                atol=1e-4)
+
+
+def test_bspline_puts_quaternion_keys_back_on_unit_length(keyrig, scene, run) -> None:
+    obj, _ = quaternion_rig(keyrig, bone=False)
+    before = sampled(obj, "rotation_quaternion", np.array(FRAMES))
+    result, message = run("interpolate", mode="BSPLINE", scope="OBJECTS")
+    assert result == {"FINISHED"}
+    correction = float(message.rpartition("largest correction ")[2].rstrip(")"))
+    assert "quaternion keys normalised" in message and correction > 0.01
+    after = sampled(obj, "rotation_quaternion", np.array(FRAMES))
+    np.testing.assert_allclose(np.linalg.norm(after, axis=1), 1.0, rtol=0, atol=1e-6)
+    # Evenly spaced turns about one axis: the B-spline's inner keys lie on the chords, scaled in
+    # towards the origin, and normalised they are the same rotations (after the sign fix).
+    np.testing.assert_allclose(np.abs(after), np.abs(before), atol=1e-5)
+
+
+def test_bspline_leaves_a_quaternion_group_with_a_locked_channel_alone(keyrig, scene, run) -> None:
+    obj, _ = quaternion_rig(keyrig, bone=False)
+    fcurves(obj, "rotation_quaternion")[0].lock = True
+    before = sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61))
+    result, message = run("interpolate", mode="BSPLINE", scope="OBJECTS")
+    assert result == {"CANCELLED"}
+    assert "3 F-curves with quaternion keys outside a whole rotation_quaternion group" in message
+    assert np.array_equal(sampled(obj, "rotation_quaternion", np.linspace(1, 31, 61)), before)
