@@ -124,3 +124,31 @@ def test_the_continuity_panel_reads_the_path_g1_kept_and_c1_roving(keyrig, scene
         assert len(classes) == len(FRAMES) - 2 and all(join.g1 for join in classes)
         assert all(join.c1 for join in classes) is c1
     assert keyrig.interpolate_ui.path_continuity_of(curves[1], curves[:2]) is None  # z is not among them
+
+
+def test_a_one_key_group_is_left_to_the_per_channel_spline_and_nan_is_refused(keyrig, scene, run) -> None:
+    flyer(keyrig)
+    flyer(keyrig, "Still", frames=FRAMES[:1], points=POINTS[:1])
+    result, message = run("interpolate", mode="CATMULL_ROM", path="CENTRIPETAL", scope="OBJECTS")
+    assert result == {"FINISHED"}
+    assert 'per channel: location in "StillAction" with fewer than 2 keys' in message
+    bpy.ops.wm.read_homefile(use_empty=True)
+    ball = flyer(keyrig)
+    curves = channels(ball)
+    curves[1].keyframe_points[4].co[1] = float("nan")
+    before = [keys_of(curve).tobytes() for curve in curves]
+    result, message = run("interpolate", mode="CATMULL_ROM", path="CENTRIPETAL", scope="OBJECTS")
+    assert result == {"CANCELLED"} and "nothing was changed" in message
+    assert [keys_of(curve).tobytes() for curve in channels(ball)] == before
+
+
+def test_undo_puts_the_path_back(keyrig, scene) -> None:
+    ball = flyer(keyrig)
+    before = [keys_of(curve).tobytes() for curve in channels(ball)]
+    bpy.ops.ed.undo_push(message="base")
+    bpy.ops.ed.undo_push(message="before path")
+    assert bpy.ops.keyrig.interpolate(mode="CATMULL_ROM", path="CHORDAL", path_timing="ROVE",
+                                      scope="OBJECTS") == {"FINISHED"}
+    assert [keys_of(curve).tobytes() for curve in channels(bpy.data.objects["Ball"])] != before
+    bpy.ops.ed.undo()
+    assert [keys_of(curve).tobytes() for curve in channels(bpy.data.objects["Ball"])] == before
