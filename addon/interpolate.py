@@ -223,7 +223,8 @@ def _unit_quaternions(singles: list) -> float | None:
     groups: dict[tuple[int, str], dict[int, tuple]] = {}
     for fcurve, result, before in singles:
         if result is not None and _is_quaternion(fcurve):
-            groups.setdefault((fcurve.id_data.as_pointer(), fcurve.data_path), {})[fcurve.array_index] = (result, before)
+            group = groups.setdefault((fcurve.id_data.as_pointer(), fcurve.data_path), {})
+            group[fcurve.array_index] = (result, before)
     correction = None
     for channels in groups.values():
         if sorted(channels) != [0, 1, 2, 3] or len({len(result.keys.co) for result, _ in channels.values()}) != 1:
@@ -327,32 +328,34 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         if curves is None:
             self.report({"ERROR"}, f"Nothing to interpolate: {problem}")
             return {"CANCELLED"}
-        # Rotation keys take the short way first, and location groups may take their 3D path; both
-        # are planned before anything is written, and put back if the interpolation is refused.
-        edits, notes = [], []
+        # Rotation keys take the short way first (written now, put back if the interpolation is
+        # refused); location groups may take their 3D path (planned now, written once the rest is).
+        edits, notes, paths = [], [], None
         try:
             for prop, wanted in ((rotation_keys.QUATERNION, self.quaternion_continuity),
                                  (rotation_keys.EULER, self.euler_continuity)):
                 if wanted:
                     edits += rotation_keys.fix(curves, whole_curves, prop)[0]
-            rotations = rotation_keys.summary(edits)
             if self.mode == "CATMULL_ROM" and self.path != "CHANNELS":
-                paths, moved, left = location_paths.plan(curves, whole_curves, self.path, self.path_timing,
-                                                         self.catmull_rom_end, self.tension)
-                edits += paths
-                notes.append(location_paths.summary(paths, self.path, self.path_timing, moved, left))
-                along = {fcurve.as_pointer() for edit in paths for fcurve in edit.fcurves}
-                curves.fcurves = [fcurve for fcurve in curves.fcurves if fcurve.as_pointer() not in along]
+                paths = location_paths.plan(curves, whole_curves, self.path, self.path_timing, self.catmull_rom_end,
+                                            self.tension)
         except ValueError as error:
             self.report({"ERROR"}, f"{error}; nothing was changed")
             return {"CANCELLED"}
+        if paths is not None:
+            notes.append(paths.summary(self.path, self.path_timing))
+            along = {fcurve.as_pointer() for fcurve in paths.fcurves}
+            curves.fcurves = [fcurve for fcurve in curves.fcurves if fcurve.as_pointer() not in along]
+        rotations = rotation_keys.summary(edits)
         if rotations:
             notes.append(f"{rotations} first")
         anim_data.write_edits(edits)
-        paths_alone = any(edit.group.prop == "location" for edit in edits)
-        result = self._interpolate(context, curves, whole_curves, [note for note in notes if note], paths_alone)
+        result = self._interpolate(context, curves, whole_curves, [note for note in notes if note],
+                                   paths_alone=bool(paths and paths.groups))
         if result == {"CANCELLED"}:
             anim_data.write_edits(edits, undo=True)
+        elif paths is not None:
+            location_paths.write(paths)
         return result
 
     def _interpolate(self, context: bpy.types.Context, curves: anim_data.CurveSet, whole_curves: bool,

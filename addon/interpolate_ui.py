@@ -120,7 +120,8 @@ class _ContinuityPanel:
             box.label(text=f"{fcurve.data_path} as a 3D path: {len(classes)} joins")
             for name in ("c1", "g1"):
                 count = sum(bool(join and getattr(join, name)) for join in classes)
-                box.label(text=f"{name.upper()} ({'velocity' if name == 'c1' else 'direction'}): {count} of {len(classes)}")
+                meaning = "velocity" if name == "c1" else "direction"
+                box.label(text=f"{name.upper()} ({meaning}): {count} of {len(classes)}")
             kinks = [(frame, join) for frame, join in zip(frames, classes) if not (join and join.c1)]
             for frame, join in kinks[:_JOINS_LISTED]:
                 box.label(text=f"frame {frame:g}: {join if join else 'not polynomial'}")

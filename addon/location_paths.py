@@ -5,41 +5,99 @@ Bézier keys on its three channels.
 A group takes the path only whole: its three channels in scope, every key selected (or a
 whole-curve scope), no F-modifiers and two keys or more.  A group keyed on different frames per
 channel is refused, naming the channels and the frames; the groups left out, and every other
-channel, get the per-channel spline.
+channel, get the per-channel spline.  The keys move in and out as the per-channel spline's do:
+``co`` (and the selection) read for every group at once, handles written whole, handle types and
+interpolation only where they differ (``anim_data.write_whole``).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import bpy
 import numpy as np
 
 from . import anim_data
 from .core import rotation, spatial
+from .core.interpolation import HANDLE_FREE, INTERPOLATION_BEZIER
+from .core.interpolation.batch import WholeCurves
 
 
-def plan(curves: anim_data.CurveSet, whole_curves: bool, path: str, timing: str, end: str,
-         tension: float) -> tuple[list[anim_data.GroupEdit], float, list[str]]:
-    """``(edits, moved, left)``: the location groups' new keys, the most any key moved in frames
-    (roving), and why each group left to the per-channel spline was left.  ValueError naming the
+@dataclass
+class Paths:
+    """The location groups planned along their paths, laid end to end for writing."""
+
+    fcurves: list[bpy.types.FCurve]
+    keys: WholeCurves
+    before: np.ndarray
+    """The keys' co as they were, laid out as ``keys.co``."""
+    groups: int
+    moved: float
+    """The most a key moved in frames (roving)."""
+    left: list[str]
+    """Why each group left to the per-channel spline was left."""
+
+    def summary(self, path: str, timing: str) -> str:
+        """E.g. "2 location groups along the centripetal path, keys moved up to 1.5 frames"."""
+        parts = []
+        if self.groups:
+            text = f"{self.groups} location group{'s' if self.groups != 1 else ''} along the {path.lower()} path"
+            if timing == "ROVE":
+                text += f", keys moved up to {self.moved:.3g} frames"
+            parts.append(text)
+        if self.left:
+            parts.append("per channel: " + "; ".join(self.left))
+        return ", ".join(parts)
+
+
+def plan(curves: anim_data.CurveSet, whole_curves: bool, path: str, timing: str, end: str, tension: float) -> Paths:
+    """The location groups' new keys, planned before anything is written.  ValueError naming the
     group when its channels are keyed on different frames or its path is undefined."""
-    edits, moved, left = [], 0.0, []
+    left = []
+    candidates = []
     for group in anim_data.channel_groups(curves.fcurves, "location"):
         why = _unfit(group)
-        before = [] if why else [anim_data.read_keys(fcurve) for fcurve in group.fcurves]
-        if not why and not whole_curves and not all(keys.select.all() for keys in before):
-            why = "with keys not selected (a path takes whole groups)"
         if why:
             left.append(f"{group.label} {why}")
+        else:
+            candidates.append(group)
+    fcurves = [fcurve for group in candidates for fcurve in group.fcurves]
+    co, offsets = anim_data.read_co(fcurves)
+    if not whole_curves and candidates:
+        select = anim_data.read_selection(fcurves, offsets)
+        whole = np.logical_and.reduceat(select, offsets[:-1]) if len(select) else np.zeros(0, dtype=bool)
+    else:
+        whole = np.ones(len(fcurves), dtype=bool)
+    chosen, new = [], []
+    moved = 0.0
+    bounds = offsets.tolist()
+    for number, group in enumerate(candidates):
+        rows = [slice(bounds[3 * number + axis], bounds[3 * number + axis + 1]) for axis in range(3)]
+        if not whole[3 * number:3 * number + 3].all():
+            left.append(f"{group.label} with keys not selected (a path takes whole groups)")
             continue
-        frames = [keys.co[:, 0] for keys in before]
+        frames = [co[row, 0] for row in rows]
         rotation.check_keyed_together(list(anim_data.CHANNEL_NAMES["location"]), frames, group.label)
-        points = np.column_stack([keys.co[:, 1] for keys in before]).astype(np.float64)
+        points = np.column_stack([co[row, 1] for row in rows]).astype(np.float64)
         try:
-            after, shift = spatial.plan_path(frames[0], points, path, timing, end, tension)
+            channels, shift = spatial.plan_path(frames[0], points, path, timing, end, tension)
         except ValueError as error:
             raise ValueError(f"{group.label}: {error}") from None
-        edits.append(anim_data.GroupEdit(group, list(group.fcurves), before, after, len(points)))
+        chosen.append((number, group))
+        new.extend(channels)
         moved = max(moved, shift)
-    return edits, moved, left
+    keep = [fcurve for _, group in chosen for fcurve in group.fcurves]
+    rows = np.concatenate([np.arange(bounds[3 * number + axis], bounds[3 * number + axis + 1])
+                           for number, _ in chosen for axis in range(3)]).astype(int) if chosen else np.zeros(0, int)
+    lengths = [len(keys.co) for keys in new]
+    stacked = {name: np.concatenate([getattr(keys, name) for keys in new]) if new else np.zeros((0, 2))
+               for name in ("co", "handle_left", "handle_right")}
+    count = len(stacked["co"])
+    laid_out = WholeCurves(co=stacked["co"], offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(int),
+                           handle_left=stacked["handle_left"], handle_right=stacked["handle_right"],
+                           handle_type=np.full(count, HANDLE_FREE), interpolation=np.full(count, INTERPOLATION_BEZIER),
+                           shortened=0)
+    return Paths(keep, laid_out, co[rows], len(chosen), moved, left)
 
 
 def _unfit(group: anim_data.ChannelGroup) -> str:
@@ -53,15 +111,15 @@ def _unfit(group: anim_data.ChannelGroup) -> str:
     return ""
 
 
-def summary(edits: list[anim_data.GroupEdit], path: str, timing: str, moved: float, left: list[str]) -> str:
-    """E.g. "2 location groups along their centripetal path, keys moved up to 1.5 frames"."""
-    parts = []
-    if edits:
-        count = len(edits)
-        text = f"{count} location group{'s' if count != 1 else ''} along the {path.lower()} path"
-        if timing == "ROVE":
-            text += f", keys moved up to {moved:.3g} frames"
-        parts.append(text)
-    if left:
-        parts.append("per channel: " + "; ".join(left))
-    return ", ".join(parts)
+def write(paths: Paths) -> None:
+    """Write the planned paths: the frames first where roving moved them, then every handle, and
+    the handle types and interpolation where they differ."""
+    if not paths.fcurves:
+        return
+    if not np.array_equal(paths.keys.co[:, 0], paths.before[:, 0]):
+        bounds = paths.keys.offsets.tolist()
+        co = paths.keys.co.astype(np.float32)
+        for fcurve, start, stop in zip(paths.fcurves, bounds, bounds[1:]):
+            fcurve.keyframe_points.foreach_set("co", co[start:stop].ravel())
+    anim_data.write_whole(paths.fcurves, paths.keys)
+    anim_data.tag_changed({fcurve.id_data for fcurve in paths.fcurves})

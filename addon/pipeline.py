@@ -108,7 +108,8 @@ def _subcommand(commands, name: str, summary: str, writes: bool) -> argparse.Arg
         command.add_argument("--root", metavar="DIR",
                              help="the folder whose tree --output-dir mirrors (default: the deepest folder holding "
                              "every file; give it when a farm task processes one file of a tree)")
-        command.add_argument("--in-place", action="store_true", help="write each result over its file (never the default)")
+        command.add_argument("--in-place", action="store_true",
+                             help="write each result over its file (never the default)")
         command.add_argument("--dry-run", action="store_true",
                              help="do everything but write: report what would change")
     command.add_argument("--json", metavar="REPORT", help="also write the report, file by file, as JSON")
@@ -242,10 +243,11 @@ def _interpolate_properties(args: argparse.Namespace) -> dict:
              if getattr(args, name) is not None}
     foreign = sorted(set(given) - set(interpolate.MODE_OPTIONS[mode]))
     if foreign:
-        flags = ", ".join("--" + name.replace("_", "-") for name in foreign)
-        raise ValueError(f"{flags}: not an option of --mode {mode} (its options: "
-                         + (", ".join("--" + name.replace("_", "-") for name in interpolate.MODE_OPTIONS[mode]) or "none")
-                         + ")")
+        def flags(names) -> str:
+            return ", ".join("--" + name.replace("_", "-") for name in names)
+
+        raise ValueError(f"{flags(foreign)}: not an option of --mode {mode} "
+                         f"(its options: {flags(interpolate.MODE_OPTIONS[mode]) or 'none'})")
     properties.update(given)
     properties.update(scope="OBJECTS", channels=args.channels)
     return properties

@@ -138,11 +138,11 @@ def _process(spec: dict, job: pipeline.Job) -> dict:
         return result(job, "failed", str(error).removeprefix("Error: ").strip())
     moved, changed = _changes(before, _snapshot())
     strips_moved = sum(strips.get(pointer) != frames for pointer, frames in _strips(scene).items())
-    did = outcome.last()
-    values = {"keys_moved" if spec["command"].startswith("retime") else "keys_changed":
-              moved if spec["command"].startswith("retime") else changed,
-              "strips_moved": strips_moved, "max_deviation": did.deviation if did else None, "message": did.message if did else "",
-              "skipped_channels": [{"channel": label, "reason": reason} for label, reason in (did.skipped if did else [])]}
+    did = outcome.last() or outcome.Outcome(spec["operator"], "")
+    retiming = spec["command"].startswith("retime")
+    values = {"keys_moved" if retiming else "keys_changed": moved if retiming else changed,
+              "strips_moved": strips_moved, "max_deviation": did.deviation, "message": did.message,
+              "skipped_channels": [{"channel": label, "reason": reason} for label, reason in did.skipped]}
     if job.output is None:
         return result(job, "checked", **values)
     _save(job)
