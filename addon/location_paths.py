@@ -68,36 +68,47 @@ def plan(curves: anim_data.CurveSet, whole_curves: bool, path: str, timing: str,
         whole = np.logical_and.reduceat(select, offsets[:-1]) if len(select) else np.zeros(0, dtype=bool)
     else:
         whole = np.ones(len(fcurves), dtype=bool)
-    chosen, new = [], []
-    moved = 0.0
+    chosen, rows = [], []
     bounds = offsets.tolist()
     for number, group in enumerate(candidates):
-        rows = [slice(bounds[3 * number + axis], bounds[3 * number + axis + 1]) for axis in range(3)]
+        channels = [slice(bounds[3 * number + axis], bounds[3 * number + axis + 1]) for axis in range(3)]
         if not whole[3 * number:3 * number + 3].all():
             left.append(f"{group.label} with keys not selected (a path takes whole groups)")
             continue
-        frames = [co[row, 0] for row in rows]
-        rotation.check_keyed_together(list(anim_data.CHANNEL_NAMES["location"]), frames, group.label)
-        points = np.column_stack([co[row, 1] for row in rows]).astype(np.float64)
-        try:
-            channels, shift = spatial.plan_path(frames[0], points, path, timing, end, tension)
-        except ValueError as error:
-            raise ValueError(f"{group.label}: {error}") from None
-        chosen.append((number, group))
-        new.extend(channels)
-        moved = max(moved, shift)
-    keep = [fcurve for _, group in chosen for fcurve in group.fcurves]
-    rows = np.concatenate([np.arange(bounds[3 * number + axis], bounds[3 * number + axis + 1])
-                           for number, _ in chosen for axis in range(3)]).astype(int) if chosen else np.zeros(0, int)
-    lengths = [len(keys.co) for keys in new]
-    stacked = {name: np.concatenate([getattr(keys, name) for keys in new]) if new else np.zeros((0, 2))
-               for name in ("co", "handle_left", "handle_right")}
-    count = len(stacked["co"])
-    laid_out = WholeCurves(co=stacked["co"], offsets=np.concatenate([[0], np.cumsum(lengths)]).astype(int),
-                           handle_left=stacked["handle_left"], handle_right=stacked["handle_right"],
-                           handle_type=np.full(count, HANDLE_FREE), interpolation=np.full(count, INTERPOLATION_BEZIER),
-                           shortened=0)
-    return Paths(keep, laid_out, co[rows], len(chosen), moved, left)
+        rotation.check_keyed_together(list(anim_data.CHANNEL_NAMES["location"]),
+                                      [co[channel, 0] for channel in channels], group.label)
+        chosen.append(group)
+        rows.append(channels)
+    if not rows:
+        empty = np.zeros((0, 2))
+        nothing = WholeCurves(co=empty, offsets=np.zeros(1, dtype=int), handle_left=empty, handle_right=empty,
+                              handle_type=np.zeros(0, dtype=int), interpolation=np.zeros(0, dtype=int), shortened=0)
+        return Paths([], nothing, empty, 0, 0.0, left)
+    # Every path at once: its x channel's frames, and the three channels' values side by side.
+    frames = np.concatenate([co[channels[0], 0] for channels in rows])
+    points = np.concatenate([np.column_stack([co[channel, 1] for channel in channels]) for channels in rows])
+    path_offsets = np.concatenate([[0], np.cumsum([channels[0].stop - channels[0].start for channels in rows])])
+    try:
+        planned = spatial.plan_paths(frames, points, path_offsets, path, timing, end, tension)
+    except spatial.PathError as error:
+        raise ValueError(f"{chosen[error.path].label}: {error.reason}") from None
+    before = np.concatenate([np.arange(channel.start, channel.stop) for channels in rows for channel in channels])
+    return Paths([fcurve for group in chosen for fcurve in group.fcurves], _laid_out(planned, path_offsets, points),
+                 co[before], len(chosen), planned.moved, left)
+
+
+def _laid_out(planned: spatial.LaidOutPaths, offsets: np.ndarray, points: np.ndarray) -> WholeCurves:
+    """The paths' keys as write_whole takes them: each path's x, y and z channels in turn."""
+    rows = [np.arange(start, stop) for start, stop in zip(offsets[:-1], offsets[1:]) for _ in range(3)]
+    order = np.concatenate(rows)
+    axis = np.concatenate([np.full(len(row), number % 3) for number, row in enumerate(rows)])
+    count = len(order)
+    return WholeCurves(co=np.column_stack([planned.frames[order], points[order, axis]]),
+                       offsets=np.concatenate([[0], np.cumsum([len(row) for row in rows])]).astype(int),
+                       handle_left=np.column_stack([planned.left_frames[order], planned.left_values[order, axis]]),
+                       handle_right=np.column_stack([planned.right_frames[order], planned.right_values[order, axis]]),
+                       handle_type=np.full(count, HANDLE_FREE), interpolation=np.full(count, INTERPOLATION_BEZIER),
+                       shortened=0)
 
 
 def _unfit(group: anim_data.ChannelGroup) -> str:

@@ -21,6 +21,8 @@ function of t on each segment keeps every channel an exact cubic in frame time:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .interpolation.data import HANDLE_FREE, INTERPOLATION_BEZIER, Keys
@@ -31,27 +33,108 @@ TIMINGS = ("KEEP_FRAMES", "ROVE")
 ENDS = ("REPEAT", "REFLECT", "ZERO")
 
 
-def knots(points: np.ndarray, alpha: float) -> np.ndarray:
-    """t_0 = 0, t_{k+1} = t_k + |P_{k+1} - P_k|^α.  ValueError naming ``points`` when two
-    consecutive keys sit at one position and α > 0 (their knot interval would be 0)."""
-    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    if alpha > 0 and (steps == 0).any():
-        key = int(np.flatnonzero(steps == 0)[0])
-        raise ValueError(f"points: keys {key} and {key + 1} are at the same position, so the path has no length "
-                         "between them to measure (use the uniform path, or the per-channel spline)")
-    return np.concatenate([[0.0], np.cumsum(steps ** alpha)])
+class PathError(ValueError):
+    """A ValueError about one path of several (plan_paths): ``path`` is its number, ``reason`` the
+    message without it."""
+
+    def __init__(self, reason: str, path: int, several: bool) -> None:
+        super().__init__(reason + (f" (path {path})" if several else ""))
+        self.reason, self.path = reason, path
 
 
-def velocities(points: np.ndarray, t: np.ndarray, end: str, tension: float = 0.0) -> np.ndarray:
-    """The path's velocity dP/dt at each key, (n, 3)."""
-    chords = np.diff(points, axis=0) / np.diff(t)[:, None]
-    result = np.empty_like(points)
-    if len(points) > 2:
-        spans = (t[2:] - t[:-2])[:, None]
-        result[1:-1] = chords[:-1] - (points[2:] - points[:-2]) / spans + chords[1:]
+@dataclass(frozen=True)
+class LaidOutPaths:
+    """Paths laid end to end: path g is rows ``offsets[g]:offsets[g + 1]`` of every array."""
+
+    frames: np.ndarray
+    """(N,) the keys' new frames (their old ones unless roving)."""
+    left_frames: np.ndarray
+    """(N,) the frame of each key's left handle (the same on the three channels)."""
+    left_values: np.ndarray
+    """(N, 3) the value of each key's left handle on the x, y and z channels."""
+    right_frames: np.ndarray
+    """(N,) as ``left_frames``, for the right handles."""
+    right_values: np.ndarray
+    """(N, 3) as ``left_values``, for the right handles."""
+    moved: float
+    """The most a key moved in frames."""
+
+
+def plan_paths(frames: np.ndarray, points: np.ndarray, offsets: np.ndarray, path: str, timing: str,
+               end: str = "REPEAT", tension: float = 0.0) -> LaidOutPaths:
+    """Every path's new keys at once: ``points`` (N, 3) keyed at ``frames`` (N,), path g being rows
+    ``offsets[g]:offsets[g + 1]`` (see plan_path, which is the one-path case).  ValueError naming
+    the argument as plan_path does; about one path's keys, a PathError naming that path too."""
+    frames = np.asarray(frames, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    offsets = np.asarray(offsets, dtype=np.int64)
+    for name, value, known in (("path", path, PATHS), ("timing", timing, TIMINGS), ("end", end, ENDS)):
+        if value not in known:
+            raise ValueError(f"{name}: {value!r} is not one of {', '.join(known)}")
+    if points.ndim != 2 or points.shape[1] != 3 or frames.shape != (len(points),):
+        raise ValueError(f"points: expected (n, 3) positions at n frames, got {points.shape} and {frames.shape}")
+    lengths = np.diff(offsets)
+    if offsets[0] != 0 or offsets[-1] != len(frames) or (lengths < 2).any():
+        raise ValueError("frames: every path needs at least 2 keys")
+
+    def which(mask: np.ndarray, name: str, message: str) -> None:
+        if mask.any():
+            number = int(np.searchsorted(offsets, np.flatnonzero(mask)[0], side="right") - 1)
+            raise PathError(f"{name}: {message}", number, len(lengths) > 1)
+
+    which(~(np.isfinite(frames) & np.isfinite(points).all(axis=1)), "points", "frames and positions must be finite")
+    # Segment i joins key i to key i + 1, except at the seams between paths.
+    inside = np.ones(max(len(frames) - 1, 0), dtype=bool)
+    inside[offsets[1:-1] - 1] = False
+    which(inside & (np.diff(frames) <= 0), "frames", "must increase from key to key")
+    differences = np.diff(points, axis=0)
+    steps = np.sqrt(np.einsum("ij,ij->i", differences, differences))
+    alpha = PATHS[path]
+    coincident = inside & (steps == 0) if alpha > 0 else np.zeros_like(inside)
+    if coincident.any():
+        key = int(np.flatnonzero(coincident)[0])
+        start = int(offsets[np.searchsorted(offsets, key, side="right") - 1])
+        which(coincident, "points", f"keys {key - start} and {key - start + 1} are at the same position, so the "
+              "path has no length between them to measure (use the uniform path, or the per-channel spline)")
+    powered = {0.0: np.ones_like(steps), 0.5: np.sqrt(steps), 1.0: steps}[alpha]
+    intervals = np.where(inside, powered, 0.0)
+    firsts, lasts = offsets[:-1], offsets[1:] - 1
+    t = np.concatenate([[0.0], np.cumsum(intervals)])
+    t -= np.repeat(t[firsts], lengths)
+    velocity = np.empty_like(points)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # Over a seam these are meaningless; the ends' own velocities replace them below.
+        chords = differences / intervals[:, None]
+        velocity[1:-1] = chords[:-1] - (points[2:] - points[:-2]) / (t[2:] - t[:-2])[:, None] + chords[1:]
     share = {"REPEAT": 0.5, "REFLECT": 1.0, "ZERO": 0.0}[end]
-    result[0], result[-1] = share * chords[0], share * chords[-1]
-    return (1.0 - tension) * result
+    velocity[firsts], velocity[lasts] = share * chords[firsts], share * chords[lasts - 1]
+    velocity *= 1.0 - tension
+    if timing == "ROVE":
+        first, last = np.repeat(frames[firsts], lengths), np.repeat(frames[lasts], lengths)
+        new_frames = first + (last - first) * t / np.repeat(t[lasts], lengths)
+        new_frames[lasts] = frames[lasts]
+        which(inside & (np.diff(new_frames) <= 0), "frames", "roving would put two keys on one frame")
+    else:
+        new_frames = frames
+    # A handle a third of its segment away in frames is a third of the segment's knot interval
+    # away along the velocity in t, whatever the segment's frames: dP/df · Δf/3 = dP/dt · Δt/3.
+    third = np.diff(new_frames) / 3
+    reach = (intervals / 3)[:, None]
+    right_frames = np.empty(len(frames))
+    left_frames = np.empty(len(frames))
+    right_values = np.empty_like(points)
+    left_values = np.empty_like(points)
+    right_frames[:-1] = new_frames[:-1] + third
+    right_values[:-1] = points[:-1] + velocity[:-1] * reach
+    left_frames[1:] = new_frames[1:] - third
+    left_values[1:] = points[1:] - velocity[1:] * reach
+    # Each path's outer handles continue its end segments' tangents (over the seams, above).
+    left_frames[firsts] = 2 * new_frames[firsts] - right_frames[firsts]
+    left_values[firsts] = 2 * points[firsts] - right_values[firsts]
+    right_frames[lasts] = 2 * new_frames[lasts] - left_frames[lasts]
+    right_values[lasts] = 2 * points[lasts] - left_values[lasts]
+    return LaidOutPaths(new_frames, left_frames, left_values, right_frames, right_values,
+                        float(np.abs(new_frames - frames).max(initial=0.0)))
 
 
 def plan_path(frames: np.ndarray, points: np.ndarray, path: str, timing: str, end: str = "REPEAT",
@@ -62,51 +145,15 @@ def plan_path(frames: np.ndarray, points: np.ndarray, path: str, timing: str, en
     option, or coincident consecutive keys on a non-uniform path."""
     frames = np.asarray(frames, dtype=np.float64)
     points = np.asarray(points, dtype=np.float64)
-    if path not in PATHS:
-        raise ValueError(f"path: {path!r} is not one of {', '.join(PATHS)}")
-    if timing not in TIMINGS:
-        raise ValueError(f"timing: {timing!r} is not one of {', '.join(TIMINGS)}")
-    if end not in ENDS:
-        raise ValueError(f"end: {end!r} is not one of {', '.join(ENDS)}")
     if points.ndim != 2 or points.shape[1] != 3 or frames.shape != (len(points),):
         raise ValueError(f"points: expected (n, 3) positions at n frames, got {points.shape} and {frames.shape}")
     if len(frames) < 2:
         raise ValueError("frames: the path needs at least 2 keys")
-    if not (np.isfinite(frames).all() and np.isfinite(points).all()):
-        raise ValueError("points: frames and positions must be finite")
-    if (np.diff(frames) <= 0).any():
-        raise ValueError("frames: must increase from key to key")
-    t = knots(points, PATHS[path])
-    velocity = velocities(points, t, end, tension)
-    if timing == "ROVE":
-        new_frames = frames[0] + (frames[-1] - frames[0]) * t / t[-1]
-        new_frames[-1] = frames[-1]
-    else:
-        new_frames = frames
-    if (np.diff(new_frames) <= 0).any():
-        raise ValueError("frames: roving would put two keys on one frame")
-    spans = np.diff(new_frames)
-    # A handle a third of its segment away in frames is a third of the segment's knot interval
-    # away along the velocity in t, whatever the segment's frames: dP/df · Δf/3 = dP/dt · Δt/3.
-    right = velocity[:-1] * (np.diff(t) / 3)[:, None]
-    left = velocity[1:] * (np.diff(t) / 3)[:, None]
-    channels = []
+    laid = plan_paths(frames, points, np.array([0, len(frames)]), path, timing, end, tension)
     count = len(frames)
-    for axis in range(3):
-        handle_left = np.empty((count, 2))
-        handle_right = np.empty((count, 2))
-        handle_right[:-1, 0] = new_frames[:-1] + spans / 3
-        handle_right[:-1, 1] = points[:-1, axis] + right[:, axis]
-        handle_left[1:, 0] = new_frames[1:] - spans / 3
-        handle_left[1:, 1] = points[1:, axis] - left[:, axis]
-        # The outer handles continue the end segments' tangents.
-        handle_left[0] = 2 * np.array([new_frames[0], points[0, axis]]) - handle_right[0]
-        handle_right[-1] = 2 * np.array([new_frames[-1], points[-1, axis]]) - handle_left[-1]
-        channels.append(Keys(
-            co=np.column_stack([new_frames, points[:, axis]]),
-            handle_left=handle_left, handle_right=handle_right,
-            interpolation=np.full(count, INTERPOLATION_BEZIER), easing=np.zeros(count, dtype=int),
-            handle_left_type=np.full(count, HANDLE_FREE), handle_right_type=np.full(count, HANDLE_FREE),
-            select=np.ones(count, dtype=bool),
-        ))
-    return channels, float(np.abs(new_frames - frames).max())
+    return [Keys(co=np.column_stack([laid.frames, points[:, axis]]),
+                 handle_left=np.column_stack([laid.left_frames, laid.left_values[:, axis]]),
+                 handle_right=np.column_stack([laid.right_frames, laid.right_values[:, axis]]),
+                 interpolation=np.full(count, INTERPOLATION_BEZIER), easing=np.zeros(count, dtype=int),
+                 handle_left_type=np.full(count, HANDLE_FREE), handle_right_type=np.full(count, HANDLE_FREE),
+                 select=np.ones(count, dtype=bool)) for axis in range(3)], laid.moved

@@ -132,3 +132,29 @@ def test_bad_input_is_refused_by_name(arguments: dict, message: str) -> None:
     options = dict(path="CENTRIPETAL", timing="KEEP_FRAMES") | arguments
     with pytest.raises(ValueError, match=message):
         spatial.plan_path(np.array(options.pop("frames")), np.array(options.pop("points"), dtype=float), **options)
+
+
+def test_paths_laid_end_to_end_are_each_planned_as_alone() -> None:
+    paths = [uneven_path(seed, count) for seed, count in ((1, 5), (2, 2), (3, 9))]
+    frames = np.concatenate([f for f, _ in paths])
+    points = np.concatenate([p for _, p in paths])
+    offsets = np.cumsum([0] + [len(f) for f, _ in paths])
+    for timing in spatial.TIMINGS:
+        laid = spatial.plan_paths(frames, points, offsets, "CENTRIPETAL", timing, "REFLECT", 0.2)
+        for number, (f, p) in enumerate(paths):
+            alone, _ = spatial.plan_path(f, p, "CENTRIPETAL", timing, "REFLECT", 0.2)
+            rows = slice(offsets[number], offsets[number + 1])
+            for axis, keys in enumerate(alone):  # the knots of a later path start from another sum
+                np.testing.assert_allclose(laid.frames[rows], keys.co[:, 0], rtol=1e-13)
+                for side, frames_of, values_of in (("handle_left", laid.left_frames, laid.left_values),
+                                                   ("handle_right", laid.right_frames, laid.right_values)):
+                    handles = np.column_stack([frames_of[rows], values_of[rows, axis]])
+                    np.testing.assert_allclose(handles, getattr(keys, side), rtol=1e-12, atol=1e-12)
+
+
+def test_a_bad_path_among_several_is_named_by_its_number() -> None:
+    (f1, p1), (f2, p2) = uneven_path(1, 4), uneven_path(2, 4)
+    p2[2] = p2[1]
+    with pytest.raises(ValueError, match=r"^points: keys 1 and 2 are at the same position.*\(path 1\)$"):
+        spatial.plan_paths(np.concatenate([f1, f2]), np.concatenate([p1, p2]), np.array([0, 4, 8]), "CHORDAL",
+                           "KEEP_FRAMES")
