@@ -448,7 +448,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         changed = len(whole_plan.co) if batched else 0
         changed += sum(result.changed_keys for result in results)
         added = sum(result.added_keys for result in results)
-        message = self._summary(len(batched) + len(singles), changed, added, summary)
+        message = self._summary(len(batched) + len(singles), changed, added, summary, per_channel=paths_alone)
         message += "".join(f"; {note}" for note in notes)
         self.report({"INFO"}, message)
         outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
@@ -496,13 +496,16 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
                     raise ValueError(f"{anim_data.curve_label(fcurve)}: {error}") from None
             raise
 
-    def _summary(self, count: int, changed: int, added: int, skipped: str) -> str:
-        """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve"."""
+    def _summary(self, count: int, changed: int, added: int, skipped: str, per_channel: bool = False) -> str:
+        """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve" ("3 other F-curves, per
+        channel" when location groups took their 3D path)."""
         label = next(item[1] for item in MODES if item[0] == self.mode)
+        curves = f"{'other ' if per_channel else ''}F-curve{'s' if count != 1 else ''}" + (
+            ", per channel" if per_channel else "")
         if self.mode == "STEPPED" and self.step == "EVERY":
-            message = f"{label}: on {self.step_every}s on {count} F-curve{'s' if count != 1 else ''}"
+            message = f"{label}: on {self.step_every}s on {count} {curves}"
         else:
-            message = f"{label}: {changed} keys on {count} F-curve{'s' if count != 1 else ''}"
+            message = f"{label}: {changed} keys on {count} {curves}"
             if added:
                 message += f", {added} keys added"
         return message + (f"; {skipped}" if skipped else "")

@@ -77,6 +77,8 @@ def test_other_channels_and_partial_groups_get_the_per_channel_spline(keyrig, sc
     channels(half)[1].lock = True
     result, message = run("interpolate", mode="CATMULL_ROM", path="CENTRIPETAL", scope="OBJECTS")
     assert result == {"FINISHED"}
+    # The rotation and Half's two location channels left: 3 other F-curves, per channel.
+    assert message.startswith("Spline: ") and " keys on 3 other F-curves, per channel; " in message
     assert ('1 location group along the centripetal path, per channel: location in "HalfAction" without channel Y '
             "(not keyed, or not editable)") in message
 
