@@ -40,6 +40,14 @@ def action_fcurves(action: bpy.types.Action, slot: bpy.types.bpy_struct | None) 
     return fcurves
 
 
+def every_fcurve(action: bpy.types.Action) -> list[bpy.types.FCurve]:
+    """Every F-curve of ``action``, in every slot (a 4.2 action's own list)."""
+    if not LAYERED_ACTIONS:
+        return list(action.fcurves)
+    return [fcurve for layer in action.layers for strip in layer.strips
+            for channelbag in strip.channelbags for fcurve in channelbag.fcurves]
+
+
 def assigned_action(animated: bpy.types.ID) -> tuple[bpy.types.Action | None, list[bpy.types.FCurve], str]:
     """``(action, fcurves, why_empty)`` for what ``animated`` plays: its action (the tweaked one in
     NLA tweak mode) and the assigned slot's F-curves; ``why_empty`` says why there are none."""
@@ -241,6 +249,12 @@ class ChannelGroup:
         return ", ".join(CHANNEL_NAMES[self.prop][index] for index, fcurve in enumerate(self.fcurves) if fcurve is None)
 
 
+def is_channel_of(fcurve: bpy.types.FCurve, prop: str) -> bool:
+    """True when ``fcurve`` animates vector property ``prop`` of an object or a pose bone
+    (``location``, ``pose.bones["arm"].location``)."""
+    return fcurve.data_path == prop or fcurve.data_path.endswith("." + prop)
+
+
 def channel_groups(fcurves: list[bpy.types.FCurve], prop: str) -> list[ChannelGroup]:
     """The groups of vector property ``prop`` (a key of CHANNEL_NAMES) among ``fcurves``, of objects
     and pose bones alike (``location``, ``pose.bones["arm"].location``), in the order their first
@@ -249,7 +263,7 @@ def channel_groups(fcurves: list[bpy.types.FCurve], prop: str) -> list[ChannelGr
     width = len(CHANNEL_NAMES[prop])
     for fcurve in fcurves:
         path = fcurve.data_path
-        if (path == prop or path.endswith("." + prop)) and 0 <= fcurve.array_index < width:
+        if is_channel_of(fcurve, prop) and 0 <= fcurve.array_index < width:
             key = (fcurve.id_data.as_pointer(), path)
             if key not in found:
                 found[key] = ChannelGroup(fcurve.id_data, path, [None] * width)

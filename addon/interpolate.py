@@ -208,13 +208,6 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
 _MOVES_KEY_VALUES = {"BSPLINE"}
 
 
-QUATERNION = "rotation_quaternion"
-
-
-def _is_quaternion(fcurve: bpy.types.FCurve) -> bool:
-    return fcurve.data_path == QUATERNION or fcurve.data_path.endswith("." + QUATERNION)
-
-
 def _unit_quaternions(singles: list) -> float | None:
     """Put the quaternion keys an approximating mode changed back on unit length: each such key's
     four values divided by their norm, its handles moving with it (the slopes stay).  ``singles``
@@ -222,7 +215,7 @@ def _unit_quaternions(singles: list) -> float | None:
     None when no quaternion key changed."""
     groups: dict[tuple[int, str], dict[int, tuple]] = {}
     for fcurve, result, before in singles:
-        if result is not None and _is_quaternion(fcurve):
+        if result is not None and anim_data.is_channel_of(fcurve, rotation_keys.QUATERNION):
             group = groups.setdefault((fcurve.id_data.as_pointer(), fcurve.data_path), {})
             group[fcurve.array_index] = (result, before)
     correction = None
@@ -375,13 +368,15 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
         moves_values = self.mode in _MOVES_KEY_VALUES
         # Component by component, an approximating curve takes quaternion keys off unit length: it
         # takes whole quaternion groups only, and their keys are normalised after planning.
-        whole_quaternions = {fcurve.as_pointer() for group in anim_data.channel_groups(curves.fcurves, QUATERNION)
-                             if not group.missing() for fcurve in group.fcurves} if moves_values else set()
+        quaternion_groups = anim_data.channel_groups(curves.fcurves, rotation_keys.QUATERNION) if moves_values else []
+        whole_quaternions = {fcurve.as_pointer() for group in quaternion_groups if not group.missing()
+                             for fcurve in group.fcurves}
         for fcurve in curves.fcurves:
             if any(modifier.type != "STEPPED" for modifier in fcurve.modifiers):
                 curves.skip("with modifiers (their keys are not what plays back)", fcurve)
                 continue
-            if moves_values and _is_quaternion(fcurve) and fcurve.as_pointer() not in whole_quaternions:
+            if (moves_values and anim_data.is_channel_of(fcurve, rotation_keys.QUATERNION)
+                    and fcurve.as_pointer() not in whole_quaternions):
                 curves.skip("with quaternion keys outside a whole rotation_quaternion group "
                             "(B-spline would take them off unit length)", fcurve)
                 continue

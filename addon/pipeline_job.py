@@ -34,18 +34,8 @@ def result(job: pipeline.Job, status: str, reason: str = "", **values) -> dict:
 
 def _all_fcurves() -> list[bpy.types.FCurve]:
     """Every F-curve of every local action, in every slot."""
-    fcurves = []
-    for action in bpy.data.actions:
-        if action.library is not None:
-            continue
-        if anim_data.LAYERED_ACTIONS:
-            for layer in action.layers:
-                for strip in layer.strips:
-                    for channelbag in strip.channelbags:
-                        fcurves.extend(channelbag.fcurves)
-        else:
-            fcurves.extend(action.fcurves)
-    return fcurves
+    return [fcurve for action in bpy.data.actions if action.library is None
+            for fcurve in anim_data.every_fcurve(action)]
 
 
 def _snapshot() -> dict[int, np.ndarray]:
