@@ -19,6 +19,10 @@ through P0), and the constant basis 1: every point takes the displacement of the
 its other two coordinates, whatever its coordinate on that axis, so a flat box (a plane given a
 thin `fit_lattice` thickness) deforms as a sheet extruded through its thickness.
 
+Outside the box (`deform`'s ``outside``): CLAMP holds the boundary's deformation, EXTRAPOLATE
+continues the Bernstein polynomials, UNTOUCHED leaves every outside point where it is, and FALLOFF
+fades the deformation out over a distance, with a continuous first derivative everywhere.
+
 Control points are an ((l+1)(m+1)(n+1), 3) array in the public vertex order
 index = (i·(m+1) + j)·(n+1) + k. Results are float64 (Blender stores float32: cast on writing).
 
@@ -46,7 +50,7 @@ Array = npt.NDArray[np.float64]
 MAX_DEGREE = 12
 
 BASES = ("BERNSTEIN", "BSPLINE", "LINEAR")
-OUTSIDE_POLICIES = ("CLAMP", "EXTRAPOLATE")
+OUTSIDE_POLICIES = ("CLAMP", "EXTRAPOLATE", "UNTOUCHED", "FALLOFF")
 
 #: Axes are dependent when |S·(T×U)| <= this·|S||T||U|: the sine-like volume of the unit box, so
 #: a thin box passes (its axes' lengths cancel) and only a flat or degenerate frame is refused.
@@ -58,6 +62,11 @@ _ORTHONORMAL = 1e-6
 #: Points per deform step: the largest intermediate is CHUNK × (m+1)(n+1)·3 floats (16 MB at
 #: degree 12), and 4,096 measured fastest at degrees 1 to 12 (it stays in cache).
 _CHUNK = 4096
+
+#: UNTOUCHED counts a point as inside up to this far past a face, in fractions of the box: a vertex
+#: on the bounds a box was fitted to must not fall outside by round-off (the modifier's float32
+#: coordinates err by ~1e-7 of the box there). It is then deformed at the clamped parameter.
+ON_FACE = 1e-5
 
 #: The cubic B-spline needs four control points; fewer fall back to Bernstein.
 _BSPLINE_POINTS = 4
@@ -229,6 +238,59 @@ def fit_lattice(
     return Lattice(low @ frame, extent[:, None] * frame, degrees, basis)
 
 
+def euler_matrix(rotation: npt.ArrayLike) -> Array:
+    """The rotation matrix of Euler angles (x, y, z) in radians in Blender's 'XYZ' order: about X
+    first, then Y, then Z, R = Rz·Ry·Rx acting on column vectors (mathutils'
+    Euler(rotation, 'XYZ').to_matrix())."""
+    x, y, z = _array(rotation, "box_rotation", (3,))
+    cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def box_lattice(
+    box_origin: npt.ArrayLike,
+    box_size: npt.ArrayLike,
+    box_rotation: npt.ArrayLike,
+    degrees: tuple[int, int, int],
+    basis: str = "BERNSTEIN",
+) -> Lattice:
+    """The lattice of a box given as PyGeM gives one: `box_origin` its lower corner P0,
+    `box_size` its edge lengths (each > 0) along its own axes, and `box_rotation` Euler angles
+    (x, y, z) in radians, Blender's 'XYZ' order (euler_matrix), turning the box about P0. The
+    axes are the rotation's columns scaled by the sizes: S = size_x·R[:, 0], and so on."""
+    origin = _array(box_origin, "box_origin", (3,))
+    size = _array(box_size, "box_size", (3,))
+    if not np.all(size > 0):
+        raise ValueError(f"box_size must be > 0 on every axis, got {size.tolist()}")
+    rotation = euler_matrix(box_rotation)
+    return Lattice(origin, (rotation * size).T, degrees, basis)
+
+
+def box_of(lattice: Lattice) -> tuple[Array, Array, Array] | None:
+    """The (box_origin, box_size, box_rotation) that box_lattice turns back into `lattice`'s frame,
+    or None when the frame is not a rotated box (sheared or mirrored axes have no such form).
+    box_rotation is the 'XYZ' Euler of the axes' directions, y in [−π/2, π/2]."""
+    axes = _lattice(lattice).axes
+    size = np.linalg.norm(axes, axis=1)
+    rotation = (axes / size[:, None]).T
+    if not np.allclose(rotation.T @ rotation, np.eye(3), rtol=0, atol=_ORTHONORMAL):
+        return None
+    if np.linalg.det(rotation) < 0:
+        return None
+    # R = Rz·Ry·Rx: R[2, 0] = −sin y, R[2, 1] = cos y·sin x, R[1, 0] = cos y·sin z.
+    y = math.asin(float(np.clip(-rotation[2, 0], -1.0, 1.0)))
+    if abs(rotation[2, 0]) < 1 - 1e-12:
+        x = math.atan2(rotation[2, 1], rotation[2, 2])
+        z = math.atan2(rotation[1, 0], rotation[0, 0])
+    else:  # gimbal lock: only x − z (or x + z) is determined; put it all in x
+        x = math.atan2(-rotation[1, 2], rotation[1, 1])
+        z = 0.0
+    return lattice.origin.copy(), size, np.array([x, y, z])
+
+
 # --- bases ------------------------------------------------------------------------------------
 
 
@@ -270,6 +332,30 @@ def _weights(basis_name: str, degree: int, s: Array) -> Array:
     return weights
 
 
+def _extend(weights: Array, beyond: Array) -> None:
+    """Continue an axis' weights (degree+1, N), taken at the clamped parameter, linearly beyond the
+    box: `beyond` is l·(s − clamp(s)), the distance past the end face in spans. Every basis here has
+    the end derivative dB/d(l·s) = +1 on the end point and −1 on its neighbour (Bernstein,
+    linear, and the B-spline through its phantom ends), so adding beyond·(±1) there is the
+    first-order Taylor continuation: each axis' weights are C1 through the faces. Degree 0 has
+    none."""
+    if len(weights) < 2:
+        return
+    high, low = np.maximum(beyond, 0.0), np.minimum(beyond, 0.0)
+    weights[-1] += high
+    weights[-2] -= high
+    weights[0] -= low
+    weights[1] += low
+
+
+def fade(x: npt.ArrayLike) -> Array:
+    """FALLOFF's fade, (1 − x)²·(1 + 2x) on [0, 1] and 0 beyond: 1 at the box, 0 at the falloff
+    distance, with zero slope at both ends (1 − smoothstep)."""
+    x = np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0)
+    rest = 1.0 - x
+    return rest * rest * (1.0 + 2.0 * x)
+
+
 def _bernstein(degree: int, s: Array) -> Array:
     # de Casteljau's triangle on all parameters at once, each level from the previous one; the
     # right-hand side is evaluated before assignment, so the update can stay in one buffer.
@@ -309,16 +395,31 @@ def deform(
     control_points: npt.ArrayLike,
     points: npt.ArrayLike,
     outside: str = "CLAMP",
+    falloff: float = 0.0,
 ) -> Array:
     """The deformed (N, 3) positions P + Σ_ijk B_i(s)·B_j(t)·B_k(u)·(P_ijk − rest_ijk) (the notes'
     step ⑤ as a displacement), (s, t, u) = local_coordinates(lattice, points) and control_points
     P_ijk in the public order. Evaluated as three successive contractions, one axis at a time, in
-    chunks of points. outside = "CLAMP" evaluates at (s, t, u) clamped to [0, 1]³, so a point
-    outside the box takes the displacement of the nearest box point in lattice coordinates (as
-    Blender's Lattice holds its boundary value); "EXTRAPOLATE" continues the Bernstein polynomials
-    beyond the box and is CLAMP for the other bases. Points on the faces deform like any other.
-    No points give an empty (0, 3) array; a result that overflows is refused."""
+    chunks of points. Points on the faces are inside and deform like any other. `outside`, for
+    points beyond the closed box:
+
+    - "CLAMP" evaluates at (s, t, u) clamped to [0, 1]³, so a point takes the displacement of the
+      nearest box point in lattice coordinates (as Blender's Lattice holds its boundary value);
+    - "EXTRAPOLATE" continues the Bernstein polynomials, and is CLAMP for the other bases;
+    - "UNTOUCHED" leaves the point exactly where it is (as PyGeM does); a point within ON_FACE
+      of a face counts as on it;
+    - "FALLOFF" fades the deformation out over `falloff` (> 0, in the box's units): the weights
+      continue linearly past the faces (`_extend`), and the displacement is scaled by
+      fade(d / falloff), d = |(stu − clamp(stu))·[S T U]| (the distance to the box for a
+      rectangular one). Both factors are C1, so the result has a continuous first derivative
+      across the faces and at the falloff distance; beyond it points stay exactly put.
+
+    falloff must be >= 0 (it is used by FALLOFF only). No points give an empty (0, 3) array; a
+    result that overflows is refused."""
     policy = checks.choice(outside, "outside", OUTSIDE_POLICIES)
+    distance = _real(falloff, "falloff", 0.0, inclusive=True)
+    if policy == "FALLOFF" and distance == 0:
+        raise ValueError("falloff must be > 0 for FALLOFF (UNTOUCHED leaves outside points alone)")
     displacement = _grid(_lattice(lattice), control_points)
     positions = _points(points)
     extrapolate = policy == "EXTRAPOLATE" and lattice.basis == "BERNSTEIN"
@@ -333,12 +434,21 @@ def deform(
         for start in range(0, len(positions), _CHUNK):
             chunk = positions[start : start + _CHUNK]
             local = _local(lattice, chunk)
-            if not extrapolate:
-                np.clip(local, 0.0, 1.0, out=local)
-            s, t, u = (_weights(lattice.basis, d, local[:, a]) for a, d in enumerate((l, m, n)))
+            parameters = local if extrapolate else np.clip(local, 0.0, 1.0)
+            weights = [_weights(lattice.basis, d, parameters[:, a]) for a, d in enumerate((l, m, n))]
+            if policy == "FALLOFF":
+                for axis, (degree, axis_weights) in enumerate(zip((l, m, n), weights)):
+                    _extend(axis_weights, degree * (local[:, axis] - parameters[:, axis]))
+            s, t, u = weights
             moved = np.einsum("ri,ip->rp", by_first_axis, s).reshape(m + 1, (n + 1) * 3, -1)
             moved = np.einsum("jcp,jp->cp", moved, t).reshape(n + 1, 3, -1)
-            np.add(chunk, np.einsum("kcp,kp->pc", moved, u), out=result[start : start + _CHUNK])
+            offset = np.einsum("kcp,kp->pc", moved, u)
+            if policy == "UNTOUCHED":
+                offset[np.any(np.abs(local - parameters) > ON_FACE, axis=1)] = 0.0
+            elif policy == "FALLOFF":
+                away = np.linalg.norm((local - parameters) @ lattice.axes, axis=1)
+                offset *= fade(away / distance)[:, None]
+            np.add(chunk, offset, out=result[start : start + _CHUNK])
     if not np.all(np.isfinite(result)):
         raise ValueError(
             "points lie too far outside the lattice to EXTRAPOLATE, or control_points are too "

@@ -64,6 +64,8 @@ def random_cage(lattice_: ffd.Lattice, seed: int, scale: float = 0.3) -> np.ndar
 INSIDE = np.random.default_rng(1).uniform(0.0, 1.0, (40, 3))
 ON_FACES = np.array(list(itertools.product([0.0, 0.5, 1.0], repeat=3)))
 OUTSIDE = np.array([[-0.5, 0.5, 0.5], [1.5, 0.2, 0.9], [0.3, -1.0, 2.0], [2.0, 2.0, -0.25]])
+#: Every outside policy with the falloff it needs: (outside, falloff), deform's last arguments.
+POLICIES = [("CLAMP", 0.0), ("EXTRAPOLATE", 0.0), ("UNTOUCHED", 0.0), ("FALLOFF", 0.75)]
 
 
 # --- an exact reference: the notes' formula ⑤ ------------------------------------------------
@@ -92,11 +94,37 @@ def formula_5(degrees, cage, s, t, u):
     return total
 
 
-def notes_deform(lattice_: ffd.Lattice, cage: np.ndarray, point, outside: str = "CLAMP"):
-    """The deformed point, exactly: (s, t, u) by Cramer's rule (clamped to [0, 1] under CLAMP),
-    then P + ⑤(cage) − ⑤(rest cage), the rest cage P0 + i/l·S + j/m·T + k/n·U (fraction 0 on a
-    degree-0 axis). On degrees >= 1, ⑤(rest cage) is exactly P by linear precision, so inside the
-    box this is the notes' ⑤ itself; outside under CLAMP it adds the nearest box point's move."""
+def bernstein_column(degree: int, value, beyond=F(0)):
+    """One axis' Bernstein weights at `value`, exactly, continued past the box by `beyond` (l·(s −
+    clamp(s))) with the end derivatives ±1 on the end point and its neighbour."""
+    weights = [math.comb(degree, i) * (1 - value) ** (degree - i) * value**i for i in range(degree + 1)]
+    if degree >= 1:
+        high, low = max(beyond, F(0)), min(beyond, F(0))
+        weights[-1] += high
+        weights[-2] -= high
+        weights[0] -= low
+        weights[1] += low
+    return weights
+
+
+def tensor_sum(degrees, cage, columns):
+    """Σ_ijk W_i·W_j·W_k·P_ijk for per-axis weight columns, exactly."""
+    l, m, n = degrees
+    total = [F(0)] * 3
+    for i, j, k in itertools.product(range(l + 1), range(m + 1), range(n + 1)):
+        weight = columns[0][i] * columns[1][j] * columns[2][k]
+        total = [x + weight * c for x, c in zip(total, cage[(i * (m + 1) + j) * (n + 1) + k])]
+    return total
+
+
+def notes_deform(lattice_: ffd.Lattice, cage: np.ndarray, point, outside: str = "CLAMP", falloff: float = 0.0):
+    """The deformed point, exactly: (s, t, u) by Cramer's rule (clamped to [0, 1] but under
+    EXTRAPOLATE), then P + ⑤(cage) − ⑤(rest cage), the rest cage P0 + i/l·S + j/m·T + k/n·U
+    (fraction 0 on a degree-0 axis). On degrees >= 1, ⑤(rest cage) is exactly P by linear
+    precision, so inside the box this is the notes' ⑤ itself; outside under CLAMP it adds the
+    nearest box point's move. UNTOUCHED returns an outside point as it is; FALLOFF continues
+    the weights linearly past the faces and scales the move by (1 − x)²(1 + 2x), x = distance to
+    the box / falloff (the only step in floats: the distance is a square root)."""
     origin = [F(x) for x in lattice_.origin]
     axes = [[F(x) for x in row] for row in lattice_.axes]
     position = [F(float(x)) for x in point]
@@ -104,17 +132,28 @@ def notes_deform(lattice_: ffd.Lattice, cage: np.ndarray, point, outside: str = 
     volume = det3(*axes)
     stu = [det3(d, axes[1], axes[2]), det3(axes[0], d, axes[2]), det3(axes[0], axes[1], d)]
     stu = [value / volume for value in stu]
-    if outside == "CLAMP":
-        stu = [min(max(value, F(0)), F(1)) for value in stu]
+    clamped = [min(max(value, F(0)), F(1)) for value in stu]
+    if outside == "UNTOUCHED" and any(abs(a - b) > ffd.ON_FACE for a, b in zip(stu, clamped)):
+        return np.array([float(p) for p in position])
+    used = stu if outside == "EXTRAPOLATE" else clamped
+    beyond = [degree * (a - b) if outside == "FALLOFF" else F(0)
+              for degree, a, b in zip(lattice_.degrees, stu, clamped)]
+    columns = [bernstein_column(degree, value, past)
+               for degree, value, past in zip(lattice_.degrees, used, beyond)]
     fractions = [[F(i, max(degree, 1)) for i in range(degree + 1)] for degree in lattice_.degrees]
     rest = [
         [o + sum(f * axis[c] for f, axis in zip(grid, axes)) for c, o in enumerate(origin)]
         for grid in itertools.product(*fractions)
     ]
     exact_cage = [[F(float(x)) for x in row] for row in cage]
-    moved = formula_5(lattice_.degrees, exact_cage, *stu)
-    still = formula_5(lattice_.degrees, rest, *stu)
-    return np.array([float(p + a - b) for p, a, b in zip(position, moved, still)])
+    moved = tensor_sum(lattice_.degrees, exact_cage, columns)
+    still = tensor_sum(lattice_.degrees, rest, columns)
+    factor = 1.0
+    if outside == "FALLOFF":
+        gap = [sum((a - b) * axis[c] for a, b, axis in zip(stu, clamped, axes)) for c in range(3)]
+        x = min(math.sqrt(float(sum(g * g for g in gap))) / falloff, 1.0)
+        factor = (1 - x) ** 2 * (1 + 2 * x)
+    return np.array([float(p) + factor * float(a - b) for p, a, b in zip(position, moved, still)])
 
 
 # --- the lattice ------------------------------------------------------------------------------
@@ -250,11 +289,11 @@ def test_bspline_below_four_points_is_bernstein(degree):
 def test_an_untouched_cage_is_exactly_the_identity(basis_name):
     stu = np.concatenate([INSIDE, ON_FACES, OUTSIDE])
     frames = itertools.cycle(FRAMES)
-    policies = itertools.cycle(ffd.OUTSIDE_POLICIES)
+    policies = itertools.cycle(POLICIES)
     for degrees in itertools.product(range(7), repeat=3):
         box = lattice(next(frames), degrees, basis_name)
         points = world(box, stu)
-        moved = ffd.deform(box, box.rest_points(), points, next(policies))
+        moved = ffd.deform(box, box.rest_points(), points, *next(policies))
         np.testing.assert_array_equal(moved, points, err_msg=f"{degrees} {box}")
 
 
@@ -298,7 +337,7 @@ def test_bernstein_extrapolation_keeps_an_affine_map_beyond_the_box():
 
 
 @pytest.mark.parametrize("degrees", [(1, 1, 1), (2, 3, 1), (4, 0, 2), (3, 4, 4), (4, 4, 4)])
-@pytest.mark.parametrize("outside", ffd.OUTSIDE_POLICIES)
+@pytest.mark.parametrize("outside", POLICIES, ids=[policy for policy, _ in POLICIES])
 def test_bernstein_deform_is_the_notes_formula_on_random_rational_cages(degrees, outside):
     generator = random.Random(sum(degrees))
     box = lattice("mirrored", degrees)
@@ -306,21 +345,21 @@ def test_bernstein_deform_is_the_notes_formula_on_random_rational_cages(degrees,
     cage = box.rest_points() + np.array(offsets, dtype=float)
     stu = np.concatenate([INSIDE[:5], ON_FACES[::5], OUTSIDE])
     points = world(box, stu)
-    expected = [notes_deform(box, cage, point, outside) for point in points]
-    error = np.max(np.abs(ffd.deform(box, cage, points, outside) - expected), axis=1)
+    expected = [notes_deform(box, cage, point, *outside) for point in points]
+    error = np.max(np.abs(ffd.deform(box, cage, points, *outside) - expected), axis=1)
     # Beyond the box the weights stop being convex: Σ|b_i(s)| = (|1 − s| + |s|)^l multiplies the
     # rounding. It is 1 in the box (and for CLAMP), so there the bound is 1e-12 itself.
-    if outside == "EXTRAPOLATE":
+    if outside[0] == "EXTRAPOLATE":
         amplification = np.prod((np.abs(1 - stu) + np.abs(stu)) ** np.array(degrees), axis=1)
     else:
         amplification = np.ones(len(stu))
     assert np.all(error <= 1e-12 * amplification), error / amplification
 
 
-FACE_PARAMETERS = [0.0, 1.0, 1 - 1e-12, 1 + 1e-9, -1e-9]
+FACE_PARAMETERS = [0.0, 1.0, 1 - 1e-12, 1 + 1e-9, -1e-9, 1 + 1e-4, -1e-4]
 
 
-@pytest.mark.parametrize("outside", ffd.OUTSIDE_POLICIES)
+@pytest.mark.parametrize("outside", POLICIES, ids=[policy for policy, _ in POLICIES])
 def test_points_on_and_just_beyond_the_faces_deform(outside):
     # PyGeM leaves points lying exactly on the box's faces undeformed (its issue #272).
     box = lattice("rotated", (2, 3, 2))
@@ -331,10 +370,13 @@ def test_points_on_and_just_beyond_the_faces_deform(outside):
         + [[0.8, 0.1, face] for face in FACE_PARAMETERS]
     )
     points = world(box, stu)
-    moved = ffd.deform(box, cage, points, outside)
-    expected = [notes_deform(box, cage, point, outside) for point in points]
+    moved = ffd.deform(box, cage, points, *outside)
+    expected = [notes_deform(box, cage, point, *outside) for point in points]
     np.testing.assert_allclose(moved, expected, rtol=0, atol=1e-12)
-    assert np.all(np.linalg.norm(moved - points, axis=1) > 1e-2)
+    # UNTOUCHED leaves the points beyond ON_FACE (the last two) alone, and deforms those nearer.
+    moves = np.linalg.norm(moved - points, axis=1) > 1e-2
+    beyond = np.isin(np.arange(len(points)) % len(FACE_PARAMETERS), [5, 6])
+    assert np.all(moves == ~beyond) if outside[0] == "UNTOUCHED" else np.all(moves)
 
 
 @pytest.mark.parametrize("basis_name", BASES)
@@ -442,9 +484,9 @@ def test_elevation_keeps_the_deformation(axis, times):
         expected_degrees[axis] += times
         assert elevated.degrees == tuple(expected_degrees)
         assert new_cage.shape == (math.prod(elevated.shape), 3)
-        for outside in ffd.OUTSIDE_POLICIES:
-            before = ffd.deform(box, cage, points, outside)
-            after = ffd.deform(elevated, new_cage, points, outside)
+        for outside in POLICIES:
+            before = ffd.deform(box, cage, points, *outside)
+            after = ffd.deform(elevated, new_cage, points, *outside)
             np.testing.assert_allclose(after, before, rtol=0, atol=1e-12)
 
 
