@@ -16,7 +16,7 @@ import bpy
 
 #: Bumped whenever a group's recipe changes, so files made by older recipes keep their groups
 #: and new objects get new ones.
-RECIPE = 2
+RECIPE = 3
 #: The custom property each KeyRig group carries: its kind and parameters, and the recipe.
 TAG = "keyrig_ffd"
 #: The custom property holding the group's fingerprint as built (see fingerprint).

@@ -1,15 +1,19 @@
 """The Geometry Nodes group that evaluates KeyRig's FFD natively (no Python at evaluation time).
 
 The tree computes the same sum as core/ffd.deform, P + Σ_ijk B_i(s)·B_j(t)·B_k(u)·(P_ijk − rest_ijk),
-in the modified object's local space:
+in the cage's space, as Blender's Lattice modifier works in the lattice's:
 
-- the cage comes in through Object Info (Relative), and each control point's displacement
-  P_ijk − rest_ijk is one Sample Index on the cage with a constant index, of the field
+- the cage's evaluated mesh (its shape keys, hooks and Armature modifier included) comes in
+  through Object Info in its own space (Original), and each control point's displacement
+  P_ijk − rest_ijk is one Sample Index on it with a constant index, of the field
   position − ``keyrig_rest`` (the cage's rest positions, stored on the cage). A constant index
   makes Sample Index output a single value, so each displacement is computed once, not once per
   vertex;
-- (s, t, u) come from the inverse frame, s = (P − P0)·(T×U)/det and so on, computed once from the
-  modifier's frame inputs;
+- the frame inputs P0, S, T, U are in the cage's space too. A second Object Info (Relative) gives
+  M, the cage's space in the object's, so moving, turning or parenting either object moves the
+  box with the cage. The frame is taken into the object's space once (M·P0, M·S, ...), and the
+  summed displacement per point by M's linear part;
+- (s, t, u) come from the inverse frame, s = (P − P0)·(T×U)/det and so on, computed once;
 - the sum runs as three successive contractions, Σ_k B_k(u)·Σ_j B_j(t)·Σ_i B_i(s)·d_ijk, the
   smallest number of multiply-adds.
 
@@ -25,6 +29,10 @@ proportion to the nodes already in it (BLENDER-FACTS: a flat tree for 10³ point
 Each group is found again by the tag it carries and reused while it is sound (``ffd_groups``), so
 objects with the same degrees and basis share one modifier group.
 
+Outside the box, as core/ffd's ``outside``: Extrapolate continues the Bernstein polynomials;
+Limit to Cage leaves points outside alone (Falloff 0, UNTOUCHED) or fades them out over the Falloff
+distance (FALLOFF), with the weights continued linearly past the faces.
+
 The modifier's group passes the geometry through unchanged whenever the cage cannot drive it (no
 cage, not a mesh, another number of points, no rest positions): without that check a curve's or a
 broken cage's points would be read as displacements from 0, with KeyRig installed or not.
@@ -38,6 +46,7 @@ from math import comb
 
 import bpy
 
+from .core import ffd
 from .ffd_groups import TAG, cached
 
 #: The cage's attribute holding each control point's rest position.
@@ -49,6 +58,8 @@ CAGE = "Cage"
 STRENGTH = "Strength"
 MASK = "Mask"
 EXTRAPOLATE = "Extrapolate"
+LIMIT = "Limit to Cage"
+FALLOFF = "Falloff"
 ORIGIN = "Origin"
 AXES = ("Axis S", "Axis T", "Axis U")
 
@@ -129,6 +140,21 @@ class _Tree:
 
     def group(self, tree: bpy.types.NodeTree) -> bpy.types.Node:
         return self.node("GeometryNodeGroup", node_tree=tree)
+
+    def transform(self, idname: str, vector: Socket, matrix: Socket) -> Socket:
+        """A vector through a matrix: Transform Point, or Transform Direction (no translation)."""
+        node = self.node(idname)
+        self.feed(node.inputs[0], vector)
+        self.feed(node.inputs["Transform"], matrix)
+        return node.outputs[0]
+
+    def switch(self, kind: str, condition: Socket, false: Socket | float,
+               true: Socket | float) -> Socket:
+        node = self.node("GeometryNodeSwitch", input_type=kind)
+        self.feed(node.inputs["Switch"], condition)
+        self.feed(node.inputs["False"], false)
+        self.feed(node.inputs["True"], true)
+        return node.outputs[0]
 
 
 # --- the per-axis weights ---------------------------------------------------------------------
@@ -335,6 +361,76 @@ def _layer_tree(points_s: int, points_t: int) -> bpy.types.NodeTree:
     return cached({"kind": "layer", "points": [points_s, points_t]}, build)
 
 
+# --- outside the box --------------------------------------------------------------------------
+
+
+def _extend(tree: _Tree, weights: list[Socket], past: Socket) -> None:
+    """core/ffd._extend: continue one axis' weights linearly beyond the box, `past` being
+    l·(s − clamp(s)) (0 inside): + on the end point, − on its neighbour, at either end."""
+    high = tree.math("MAXIMUM", past, 0.0)
+    low = tree.math("MINIMUM", past, 0.0)
+    weights[-1] = tree.vector_math("ADD", weights[-1], high)
+    weights[-2] = tree.vector_math("SUBTRACT", weights[-2], high)
+    weights[0] = tree.vector_math("SUBTRACT", weights[0], low)
+    weights[1] = tree.vector_math("ADD", weights[1], low)
+
+
+def _limit(tree: _Tree, inputs, parameters: Sequence[Socket], clamped: Sequence[Socket]) -> Socket:
+    """The factor Limit to Cage puts on a point's deformation (1 when it is off), as core/ffd's
+    UNTOUCHED (Falloff 0: 0 beyond ON_FACE of a face) and FALLOFF (fade(d / Falloff), d the
+    length of (stu − clamp(stu))·[S T U] in the cage's space)."""
+    gaps = [tree.math("SUBTRACT", value, held) for value, held in zip(parameters, clamped)]
+    gap = tree.scale(inputs[AXES[0]], gaps[0])
+    for name, value in zip(AXES[1:], gaps[1:]):
+        gap = tree.vector_math("MULTIPLY_ADD", inputs[name], value, gap)
+    distance = tree.node("ShaderNodeVectorMath", operation="LENGTH")
+    tree.feed(distance.inputs[0], gap)
+    x = tree.math("DIVIDE", distance.outputs["Value"], inputs[FALLOFF], clamp=True)
+    rest = tree.math("SUBTRACT", 1.0, x)
+    fade = tree.math("MULTIPLY", tree.math("MULTIPLY", rest, rest),
+                     tree.math("MULTIPLY_ADD", x, 2.0, 1.0))
+    farthest = tree.math("MAXIMUM", tree.math("ABSOLUTE", gaps[0]), tree.math("ABSOLUTE", gaps[1]))
+    farthest = tree.math("MAXIMUM", farthest, tree.math("ABSOLUTE", gaps[2]))
+    on_box = tree.math("SUBTRACT", 1.0, tree.math("GREATER_THAN", farthest, ffd.ON_FACE))
+    graded = tree.math("GREATER_THAN", inputs[FALLOFF], 0.0)
+    within = tree.switch("FLOAT", graded, on_box, fade)
+    return tree.switch("FLOAT", inputs[LIMIT], 1.0, within)
+
+
+def _axis_weights(tree: _Tree, basis_name: str, degrees: Sequence[int],
+                  parameters: Sequence[Socket]) -> list[list[Socket]]:
+    """Each axis' basis functions at its parameter, as vectors (w, w, w)."""
+    weights = []
+    for value, degree in zip(parameters, degrees):
+        node = tree.group(_weights_tree(basis_name, degree))
+        tree.feed(node.inputs["Parameter"], value)
+        weights.append(list(_iter_weights(node, degree + 1)))
+    return weights
+
+
+def _contraction(tree: _Tree, cage: Socket, degrees: Sequence[int],
+                 weights: Sequence[Sequence[Socket]]) -> Socket:
+    """Σ_k W_k(u)·Σ_j W_j(t)·Σ_i W_i(s)·d_ijk over the cage's displacements."""
+    l, m, n = degrees
+    layer = _layer_tree(l + 1, m + 1)
+    layers = []
+    for k in range(n + 1):
+        node = tree.group(layer)
+        tree.feed(node.inputs[CAGE], cage)
+        node.inputs["First"].default_value = k
+        node.inputs["Step"].default_value = n + 1
+        node.inputs["Stride"].default_value = (m + 1) * (n + 1)
+        for prefix, axis_weights in (("S", weights[0]), ("T", weights[1])):
+            for index, weight in enumerate(axis_weights):
+                tree.feed(node.inputs[f"{prefix}{index}"], weight)
+        layers.append(node.outputs["Sum"])
+    total = tree.group(_sum_tree(n + 1))
+    for k, (weight, value) in enumerate(zip(weights[2], layers)):
+        tree.feed(total.inputs[f"W{k}"], weight)
+        tree.feed(total.inputs[f"V{k}"], value)
+    return total.outputs["Sum"]
+
+
 # --- the modifier's group ---------------------------------------------------------------------
 
 
@@ -384,75 +480,77 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
         tree.socket(EXTRAPOLATE, "NodeSocketBool", default_value=False,
                     description="Outside the box, continue the Bernstein polynomials instead "
                     "of holding the deformation of the box's boundary (B-spline and linear "
-                    "always hold)")
+                    "always hold; Limit to Cage overrides it)")
+        tree.socket(LIMIT, "NodeSocketBool", default_value=False,
+                    description="Leave points outside the box untouched, or fade their "
+                    "deformation out over the Falloff distance")
+        tree.socket(FALLOFF, "NodeSocketFloat", default_value=0.0, min_value=0.0,
+                    subtype="DISTANCE",
+                    description="With Limit to Cage: the distance outside the box, in the "
+                    "cage's space, over which the deformation fades out smoothly (0: points "
+                    "outside are not moved at all)")
         for name in (ORIGIN, *AXES):
             tree.socket(name, "NodeSocketVector", hide_in_modifier=True,
-                        description="The lattice frame P0 + s·S + t·T + u·U, in the object's "
-                        "local space")
+                        description="The lattice frame P0 + s·S + t·T + u·U, in the cage "
+                        "object's local space")
         tree.socket("Geometry", "NodeSocketGeometry", "OUTPUT")
         inputs = tree.inputs.outputs
         tree.next_column()
 
-        cage = tree.node("GeometryNodeObjectInfo", transform_space="RELATIVE")
+        cage = tree.node("GeometryNodeObjectInfo", transform_space="ORIGINAL")
         tree.feed(cage.inputs["Object"], inputs[CAGE])
+        placed = tree.node("GeometryNodeObjectInfo", transform_space="RELATIVE")
+        tree.feed(placed.inputs["Object"], inputs[CAGE])
         usable = _usable(tree, cage.outputs["Geometry"], (l + 1) * (m + 1) * (n + 1))
-        s_axis, t_axis, u_axis = (inputs[name] for name in AXES)
+        to_object = placed.outputs["Transform"]
+        origin = tree.transform("FunctionNodeTransformPoint", inputs[ORIGIN], to_object)
+        s_axis, t_axis, u_axis = (tree.transform("FunctionNodeTransformDirection", inputs[name],
+                                                 to_object) for name in AXES)
         duals = [tree.vector_math("CROSS_PRODUCT", a, b)
                  for a, b in ((t_axis, u_axis), (u_axis, s_axis), (s_axis, t_axis))]
         inverse = tree.math("DIVIDE", 1.0, tree.dot(s_axis, duals[0]))
         position = tree.node("GeometryNodeInputPosition").outputs[0]
         tree.next_column()
-        relative = tree.vector_math("SUBTRACT", position, inputs[ORIGIN])
+        relative = tree.vector_math("SUBTRACT", position, origin)
         parameters = [tree.dot(relative, tree.scale(dual, inverse)) for dual in duals]
         tree.next_column()
 
         # Only Bernstein extrapolates; the piecewise bases are defined on [0, 1] (core/ffd).
         clamped = [tree.math("ADD", value, 0.0, clamp=True) for value in parameters]
         if basis_name == "BERNSTEIN":
-            chosen = []
-            for value, held in zip(parameters, clamped):
-                switch = tree.node("GeometryNodeSwitch", input_type="FLOAT")
-                tree.feed(switch.inputs["Switch"], inputs[EXTRAPOLATE])
-                tree.feed(switch.inputs["False"], held)
-                tree.feed(switch.inputs["True"], value)
-                chosen.append(switch.outputs[0])
+            chosen = [tree.switch("FLOAT", inputs[EXTRAPOLATE], held, value)
+                      for value, held in zip(parameters, clamped)]
         else:
             chosen = clamped
         tree.next_column()
-        weights = []
-        for value, degree in zip(chosen, (l, m, n)):
-            node = tree.group(_weights_tree(basis_name, degree))
-            tree.feed(node.inputs["Parameter"], value)
-            weights.append(list(_iter_weights(node, degree + 1)))
-        tree.next_column()
-
-        layer = _layer_tree(l + 1, m + 1)
-        layers = []
-        for k in range(n + 1):
-            node = tree.group(layer)
-            tree.feed(node.inputs[CAGE], cage.outputs["Geometry"])
-            node.inputs["First"].default_value = k
-            node.inputs["Step"].default_value = n + 1
-            node.inputs["Stride"].default_value = (m + 1) * (n + 1)
-            for prefix, axis_weights in (("S", weights[0]), ("T", weights[1])):
-                for index, weight in enumerate(axis_weights):
-                    tree.feed(node.inputs[f"{prefix}{index}"], weight)
-            layers.append(node.outputs["Sum"])
-        tree.next_column()
-        total = tree.group(_sum_tree(n + 1))
-        for k, (weight, value) in enumerate(zip(weights[2], layers)):
-            tree.feed(total.inputs[f"W{k}"], weight)
-            tree.feed(total.inputs[f"V{k}"], value)
+        degrees = (l, m, n)
+        held_weights = _axis_weights(tree, basis_name, degrees, chosen)
+        # Limit to Cage: the weights at the clamped parameters, continued past the faces.
+        continued = _axis_weights(tree, basis_name, degrees, clamped)
+        for degree, axis_weights, value, held in zip(degrees, continued, parameters, clamped):
+            if degree:
+                past = tree.math("MULTIPLY", tree.math("SUBTRACT", value, held), float(degree))
+                _extend(tree, axis_weights, past)
         tree.next_column()
         factor = tree.math("MULTIPLY", inputs[STRENGTH], inputs[MASK])
-        offset = tree.scale(total.outputs["Sum"], factor)
-        move = tree.node("GeometryNodeSetPosition")
-        tree.feed(move.inputs["Geometry"], inputs["Geometry"])
-        tree.feed(move.inputs["Offset"], offset)
+        limited = tree.math("MULTIPLY", factor, _limit(tree, inputs, parameters, clamped))
+        # Two branches, so that the plain one costs nothing for Limit to Cage: a Switch on a single
+        # value evaluates only the geometry it passes on.
+        moved = []
+        for weights, scale in ((held_weights, factor), (continued, limited)):
+            total = _contraction(tree, cage.outputs["Geometry"], degrees, weights)
+            offset = tree.transform("FunctionNodeTransformDirection", tree.scale(total, scale),
+                                    to_object)
+            move = tree.node("GeometryNodeSetPosition")
+            tree.feed(move.inputs["Geometry"], inputs["Geometry"])
+            tree.feed(move.inputs["Offset"], offset)
+            moved.append(move.outputs["Geometry"])
+        tree.next_column()
+        deformed = tree.switch("GEOMETRY", inputs[LIMIT], *moved)
         keep = tree.node("GeometryNodeSwitch", input_type="GEOMETRY")
         tree.feed(keep.inputs["Switch"], usable)
         tree.feed(keep.inputs["False"], inputs["Geometry"])
-        tree.feed(keep.inputs["True"], move.outputs["Geometry"])
+        tree.feed(keep.inputs["True"], deformed)
         tree.next_column()
         tree.feed(tree.output_node().inputs["Geometry"], keep.outputs[0])
         return tree.tree

@@ -18,7 +18,14 @@ from collections.abc import Iterable
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntVectorProperty, StringProperty
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntVectorProperty,
+    StringProperty,
+)
 
 from . import ffd_nodes, ffd_rig, preset_library
 from .core import ffd, presets
@@ -31,15 +38,24 @@ BASES = (
     ("LINEAR", "Linear", "Trilinear between neighbouring control points: local, with creases"),
 )
 ORIENTATIONS = (
-    ("LOCAL", "Local Axes", "Fit the cage along the object's own axes"),
+    ("LOCAL", "Local Axes", "Fit the cage along the object's own axes (a shared cage: the active "
+     "object's); a custom box is in that object's space"),
     ("WORLD", "World Axes", "Fit the cage along the world axes (sheared in the object's space "
-     "when it is rotated and non-uniformly scaled)"),
+     "when it is rotated and non-uniformly scaled); a custom box is in world space"),
+)
+FITS = (
+    ("BOUNDS", "Bounds", "Fit the box around the vertices, with the padding"),
+    ("CUSTOM", "Custom Box", "The box given by its origin corner, size and rotation, in the space "
+     "Fit Along names"),
 )
 OUTSIDE = (
     ("CLAMP", "Clamp", "Outside the cage, hold the deformation of the cage's boundary (as Blender's "
      "Lattice does)"),
     ("EXTRAPOLATE", "Extrapolate", "Outside the cage, continue the Bernstein polynomials "
      "(B-spline and linear always clamp)"),
+    ("UNTOUCHED", "Untouched", "Leave points outside the cage where they are"),
+    ("FALLOFF", "Falloff", "Fade the deformation out smoothly over the Falloff distance outside the "
+     "cage"),
 )
 
 #: The most control points per axis (the core's highest degree, plus one).
@@ -98,8 +114,24 @@ class LatticeProperties:
         name="Padding", default=0.05, min=0.0, soft_max=1.0, subtype="FACTOR",
         description="Room around the mesh on each side, as a fraction of its size along each axis",
     )
+    fit: EnumProperty(name="Fit", items=FITS, default="BOUNDS", description="How the box is chosen")
+    box_origin: FloatVectorProperty(
+        name="Box Origin", size=3, subtype="TRANSLATION",
+        description="The custom box's lower corner P0, in the space Fit Along names")
+    box_size: FloatVectorProperty(
+        name="Box Size", size=3, default=(2.0, 2.0, 2.0), soft_min=0.0, subtype="XYZ_LENGTH",
+        description="The custom box's edge lengths along its own axes (each > 0)")
+    box_rotation: FloatVectorProperty(
+        name="Box Rotation", size=3, subtype="EULER",
+        description="The custom box's rotation about its origin corner, XYZ Euler")
     outside: EnumProperty(name="Outside", items=OUTSIDE, default="CLAMP",
                           description="How points outside the cage deform")
+    # No hard minimum: a negative distance from a script is refused with a reason, not clamped.
+    falloff: FloatProperty(
+        name="Falloff", default=0.5, soft_min=0.0, soft_max=10.0, subtype="DISTANCE",
+        description="With Outside set to Falloff: the distance beyond the cage, in the cage's space, "
+        "over which the deformation fades out smoothly",
+    )
 
 
 def _vertex_group() -> StringProperty:
@@ -166,34 +198,105 @@ def _positions(obj: bpy.types.Object) -> np.ndarray:
     return positions
 
 
-def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, padding: float,
-        orientation: str) -> ffd.Lattice:
-    """The lattice around `obj`'s vertices, in its local space, fitted along its own axes or
-    the world's; a flat mesh gets a thickness of 1% of its size."""
+def _vertices(obj: bpy.types.Object) -> np.ndarray:
+    """A target's vertices, refused when its space cannot hold a cage (a zero scale)."""
     positions = _positions(obj)
     if ffd_rig.zero_scale(obj):
         raise Refusal(f"'{obj.name}' has a zero scale on some axis (its own or a parent's), where "
                       "Blender cannot map a cage into its space: give it a scale first")
-    transform = np.array(obj.matrix_world, dtype=np.float64)
-    if orientation == "WORLD":
-        positions = positions @ transform[:3, :3].T + transform[:3, 3]
+    return positions
+
+
+def _fitted(positions: np.ndarray, degrees: tuple[int, int, int], basis: str, padding: float,
+            orientation: np.ndarray | None, label: str) -> ffd.Lattice:
+    """The box around positions (along the rows of orientation); a flat set gets a thickness of
+    1% of its size."""
     extent = float(np.ptp(positions, axis=0).max())
     thickness = _MIN_THICKNESS * extent if extent > 0 else 1e-3
     try:
-        lattice = ffd.fit_lattice(positions, degrees, basis, padding, min_thickness=thickness)
+        return ffd.fit_lattice(positions, degrees, basis, padding, orientation, min_thickness=thickness)
     except ValueError as error:  # a padding so large the box overflows
-        raise Refusal(f"No cage fits '{obj.name}': {error}") from None
-    if orientation == "WORLD":
-        inverse = np.linalg.inv(transform)
-        origin = inverse[:3, :3] @ lattice.origin + inverse[:3, 3]
-        axes = lattice.axes @ inverse[:3, :3].T
-        lattice = ffd.Lattice(origin, axes, degrees, basis)
+        raise Refusal(f"No cage fits {label}: {error}") from None
+
+
+def custom_box(box: tuple, degrees: tuple[int, int, int], basis: str) -> ffd.Lattice:
+    """The lattice of a custom box (box_origin, box_size, box_rotation), refused in the user's
+    words when it is flat, inverted or not finite."""
+    try:
+        return ffd.box_lattice(*box, degrees, basis)
+    except ValueError as error:
+        raise Refusal(f"The custom box cannot be used: {error}") from None
+
+
+def into(matrix: np.ndarray, lattice: ffd.Lattice) -> ffd.Lattice:
+    """`lattice` taken through the 4×4 `matrix` (its frame P0 ↦ M·P0, S ↦ M·S, ...)."""
+    return ffd.Lattice(matrix[:3, :3] @ lattice.origin + matrix[:3, 3], lattice.axes @ matrix[:3, :3].T,
+                       lattice.degrees, lattice.basis)
+
+
+def _check_reach(lattice: ffd.Lattice, label: str) -> None:
     reach = float(np.abs(lattice.rest_points()).max())
     if not reach <= MAX_COORDINATE:
-        raise Refusal(f"The cage around '{obj.name}' would reach {reach:.3g}, beyond "
+        raise Refusal(f"The cage around {label} would reach {reach:.3g}, beyond "
                       f"±{MAX_COORDINATE:.0e}: the modifier computes in single precision, which "
                       "overflows there; scale the mesh down (or pad it less) first")
+
+
+def fit(obj: bpy.types.Object, degrees: tuple[int, int, int], basis: str, padding: float,
+        orientation: str, box: tuple | None = None) -> ffd.Lattice:
+    """The lattice of `obj`'s own cage, in its local space: around its vertices, fitted along
+    its own axes or the world's, or the custom `box` (box_origin, box_size, box_rotation) in its
+    space or the world's."""
+    positions = _vertices(obj)
+    transform = np.array(obj.matrix_world, dtype=np.float64)
+    if box is not None:
+        lattice = custom_box(box, degrees, basis)
+        if orientation == "WORLD":
+            lattice = into(np.linalg.inv(transform), lattice)
+    elif orientation == "WORLD":
+        world = positions @ transform[:3, :3].T + transform[:3, 3]
+        lattice = into(np.linalg.inv(transform), _fitted(world, degrees, basis, padding, None, f"'{obj.name}'"))
+    else:
+        lattice = _fitted(positions, degrees, basis, padding, None, f"'{obj.name}'")
+    _check_reach(lattice, f"'{obj.name}'")
     return lattice
+
+
+def _rotation_of(matrix: np.ndarray) -> np.ndarray:
+    """The nearest rotation to a 3×3 matrix's linear part (its polar factor, a mirror undone)."""
+    u, _, vt = np.linalg.svd(matrix[:3, :3])
+    rotation = u @ vt
+    if np.linalg.det(rotation) < 0:
+        rotation = u @ np.diag([1.0, 1.0, -1.0]) @ vt
+    return rotation
+
+
+def fit_shared(objects: list[bpy.types.Object], active: bpy.types.Object, degrees: tuple[int, int, int],
+               basis: str, padding: float, orientation: str,
+               box: tuple | None = None) -> tuple[np.ndarray, ffd.Lattice]:
+    """(the shared cage object's world matrix, its lattice in the cage's space) for one cage over
+    `objects`: the box around all their vertices in world space, along the world axes or the
+    `active` object's rotation, or the custom box in the active object's space or the world's. The
+    cage object sits at the box's centre, turned as the box is, so moving, turning or scaling it
+    does so about the box's centre."""
+    space = np.array(active.matrix_world, dtype=np.float64) if orientation == "LOCAL" else np.eye(4)
+    world = np.concatenate([
+        positions @ matrix[:3, :3].T + matrix[:3, 3]
+        for positions, matrix in ((_vertices(obj), np.array(obj.matrix_world)) for obj in objects)
+    ])
+    if box is not None:
+        lattice = into(space, custom_box(box, degrees, basis))
+        rotation = _rotation_of(lattice.axes.T)
+    else:
+        rotation = _rotation_of(space)
+        names = ", ".join(f"'{obj.name}'" for obj in objects[:3]) + (", ..." if len(objects) > 3 else "")
+        lattice = _fitted(world, degrees, basis, padding, rotation.T, names)
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotation
+    matrix[:3, 3] = lattice.origin + lattice.axes.sum(axis=0) / 2
+    local = into(np.linalg.inv(matrix), lattice)
+    _check_reach(local, "the selection")
+    return matrix, local
 
 
 def draw_resolution(layout: bpy.types.UILayout, data, name: str, text: str) -> None:
@@ -235,18 +338,22 @@ def _keep_targets_active(context: bpy.types.Context, targets: list[bpy.types.Obj
         layer.objects.active = shown[-1]
 
 
-def rigs(context: bpy.types.Context, target: str, modifier: str = "") -> list[ffd_rig.Rig]:
+def rigs(context: bpy.types.Context, target: str, modifier: str = "", whole_cages: bool = False) -> list[ffd_rig.Rig]:
     """The FFD rigs an operator acts on: the named or selected objects' KeyRig FFD modifiers, a
-    cage standing for its targets. Refuses when there is none."""
+    cage standing for its targets; with `whole_cages`, every FFD on the cages of those (an
+    operator that changes a shared cage changes it for all). Refuses when there is none."""
     found: list[ffd_rig.Rig] = []
     objects = _selected(context, target)
-    for obj in objects:
-        for owner, item in ffd_rig.ffds_of(obj, modifier):
-            if all(rig.modifier != item for rig in found):
-                try:
-                    found.append(ffd_rig.Rig.of(owner, item))
-                except ValueError as error:
-                    raise Refusal(f"The KeyRig FFD of '{owner.name}' cannot be used: {error}") from None
+    pairs = [pair for obj in objects for pair in ffd_rig.ffds_of(obj, modifier)]
+    if whole_cages:
+        cages = {ffd_rig.cage_of(item) for _, item in pairs} - {None}
+        pairs += [pair for cage in cages for pair in ffd_rig.targets_of_cage(cage)]
+    for owner, item in pairs:
+        if all(rig.modifier != item for rig in found):
+            try:
+                found.append(ffd_rig.Rig.of(owner, item))
+            except ValueError as error:
+                raise Refusal(f"The KeyRig FFD of '{owner.name}' cannot be used: {error}") from None
     if not found:
         names = ", ".join(f"'{obj.name}'" for obj in objects) or "nothing is selected"
         raise Refusal(f"No KeyRig FFD to work on ({names}): select an object with a KeyRig FFD "
@@ -320,14 +427,23 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
     strength: FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
                             description="How much of the deformation to apply")
     vertex_group: _vertex_group()
+    shared: BoolProperty(
+        name="Shared Cage", options={"SKIP_SAVE"},
+        description="One cage around all the selected meshes, in world space, each with its own FFD "
+        "modifier on it (from the panel or menu: on when several meshes are selected)")
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         layout.use_property_split = True
-        draw_resolution(layout, self, "resolution", "Resolution")
-        for name in ("basis", "orientation", "padding", "strength", "outside"):
-            layout.prop(self, name)
+        draw_lattice_options(layout, self)
+        layout.prop(self, "strength")
+        layout.prop(self, "shared")
         _draw_vertex_group(layout, self, context.active_object)  # the new cage is active
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        if not self.properties.is_property_set("shared"):
+            self.shared = len([obj for obj in _selected(context, self.target) if obj.type == "MESH"]) > 1
+        return self.execute(context)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         # A script's divisions are its explicit resolution, which the preset must not replace.
@@ -336,11 +452,23 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
             return {"CANCELLED"}
         return self.run_and_report(context, notes)
 
-    def run(self, context: bpy.types.Context) -> str:
-        degrees = _degrees(self.resolution)
-        for name in ("padding", "strength"):
+    def check_options(self) -> tuple | None:
+        """Refuse options no cage can have; the custom box (or None when fitting to bounds)."""
+        for name in ("padding", "strength", "falloff"):
             if not math.isfinite(getattr(self, name)):
                 raise Refusal(f"{name.capitalize()} must be a finite number, got {getattr(self, name)}")
+        if self.falloff < 0:
+            raise Refusal(f"Falloff must be a distance >= 0, got {self.falloff:g}")
+        if self.outside == "FALLOFF" and self.falloff == 0:
+            raise Refusal("Falloff must be > 0 to fade the deformation out (Outside: Untouched leaves "
+                          "points outside the cage alone)")
+        if self.fit != "CUSTOM":
+            return None
+        return tuple(tuple(getattr(self, name)) for name in ("box_origin", "box_size", "box_rotation"))
+
+    def run(self, context: bpy.types.Context) -> str:
+        degrees = _degrees(self.resolution)
+        box = self.check_options()
         # A cage is never a target: a selected cage is there because its FFD was just added.
         targets = [obj for obj in _selected(context, self.target) if not ffd_rig.targets_of_cage(obj)]
         if not targets:
@@ -349,20 +477,32 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         if not meshes:
             raise Refusal(f"'{targets[0].name}' is a {targets[0].type.lower()}, not a mesh: "
                           "the FFD deforms meshes only")
-        plans = []
         for obj in meshes:
             _check_editable(obj)
             if self.vertex_group and self.vertex_group not in obj.vertex_groups:
                 raise Refusal(f"'{obj.name}' has no vertex group '{self.vertex_group}'")
-            lattice = fit(obj, degrees, self.basis, self.padding, self.orientation)
-            plans.append((obj, lattice))
+        if self.shared:
+            scene = context.scene
+            elsewhere = [obj for obj in meshes if scene.objects.get(obj.name) != obj]
+            if elsewhere:
+                raise Refusal(f"'{elsewhere[0].name}' is not in the scene '{scene.name}': a shared cage "
+                              "deforms objects of one scene")
+            active = context.active_object if context.active_object in meshes else meshes[-1]
+            placement, lattice = fit_shared(meshes, active, degrees, self.basis, self.padding,
+                                            self.orientation, box)
+            plans = [(obj, lattice) for obj in meshes]
+        else:
+            plans = [(obj, fit(obj, degrees, self.basis, self.padding, self.orientation, box))
+                     for obj in meshes]
         # Before any group is reused: FFDs on a broken group move to a sound one (notes say which).
         notes = ffd_rig.repair_trees()
-        cages = []
-        for obj, lattice in plans:
-            cages.append(ffd_rig.add_cage(context, obj, lattice))
-            modifier = ffd_rig.add_modifier(obj, lattice, cages[-1], self.strength, self.outside == "EXTRAPOLATE",
-                                            self.vertex_group)
+        if self.shared:
+            cages = [ffd_rig.add_shared_cage(context, active, lattice, placement)] * len(plans)
+        else:
+            cages = [ffd_rig.add_cage(context, obj, lattice) for obj, lattice in plans]
+        for (obj, lattice), cage in zip(plans, cages):
+            modifier = ffd_rig.add_modifier(obj, lattice, cage, self.strength, self.outside,
+                                            self.falloff, self.vertex_group)
             index = list(obj.modifiers).index(modifier)
             if index + 1 < len(obj.modifiers):
                 notes.append(f"on '{obj.name}' it goes before '{obj.modifiers[index + 1].name}', so it deforms "
@@ -379,8 +519,30 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         points = int(np.prod([degree + 1 for degree in degrees]))
         if points > COSTLY_POINTS:
             notes.append(f"{points} control points evaluate slower than Blender's own Lattice")
-        where = f"'{plans[0][0].name}' (cage '{cage.name}')" if len(plans) == 1 else _plural(len(plans), "object")
+        if self.shared:
+            where = f"{_plural(len(plans), 'object')} on the shared cage '{cage.name}'"
+        elif len(plans) == 1:
+            where = f"'{plans[0][0].name}' (cage '{cage.name}')"
+        else:
+            where = _plural(len(plans), "object")
         return f"Added a {label} FFD to {where}" + "".join(f"; {note}" for note in notes)
+
+
+def draw_lattice_options(layout: bpy.types.UILayout, options) -> None:
+    """The options of a new lattice (Add FFD's redo panel, the panel's New FFD): the box's
+    fields only for a custom box, the falloff only where it is used."""
+    draw_resolution(layout, options, "resolution", "Resolution")
+    layout.prop(options, "basis")
+    layout.prop(options, "fit")
+    layout.prop(options, "orientation")
+    if options.fit == "CUSTOM":
+        for name in ("box_origin", "box_size", "box_rotation"):
+            layout.prop(options, name)
+    else:
+        layout.prop(options, "padding")
+    layout.prop(options, "outside")
+    if options.outside == "FALLOFF":
+        layout.prop(options, "falloff")
 
 
 class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
@@ -452,7 +614,7 @@ def start_at_current_size(operator: bpy.types.Operator, context: bpy.types.Conte
     one's current control points unless the caller gave a resolution (or the deprecated
     divisions); empty if there is none (execute then says why)."""
     try:
-        work = rigs(context, operator.target)
+        work = rigs(context, operator.target, whole_cages=True)
     except Refusal:
         return []
     properties = operator.properties
@@ -486,7 +648,7 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
 
     def run(self, context: bpy.types.Context) -> str:
         degrees = _degrees(self.resolution)
-        work = rigs(context, self.target)
+        work = rigs(context, self.target, whole_cages=True)
         plans = []
         for rig in work:
             _check_cage(rig)

@@ -17,6 +17,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 import bpy
+import mathutils
 import numpy as np
 
 from . import ffd_groups, ffd_nodes, node_inputs
@@ -265,23 +266,40 @@ def new_cage_mesh(name: str, lattice: ffd.Lattice, points: np.ndarray | None = N
     return mesh
 
 
-def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.Lattice) -> bpy.types.Object:
-    """A new cage object for `target`: drawn as an always-visible wireframe, not rendered,
-    parented to the target with an identity transform, in the target's collections."""
-    mesh = new_cage_mesh(f"{target.name} FFD Cage", lattice)
+def _new_cage(context: bpy.types.Context, name: str, beside: bpy.types.Object,
+              lattice: ffd.Lattice) -> bpy.types.Object:
+    """A cage object for `lattice`, drawn as an always-visible wireframe and not rendered, in the
+    first of `beside`'s collections that is local (else the scene's)."""
+    mesh = new_cage_mesh(name, lattice)
     cage = bpy.data.objects.new(mesh.name, mesh)
-    collections = target.users_collection or (context.scene.collection,)
+    collections = beside.users_collection or (context.scene.collection,)
     for collection in collections:
         if collection.library is None:
             collection.objects.link(cage)
             break
     else:
         context.scene.collection.objects.link(cage)
-    cage.parent = target
-    cage.matrix_parent_inverse.identity()
     cage.display_type = "WIRE"
     cage.show_in_front = True
     cage.hide_render = True
+    return cage
+
+
+def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.Lattice) -> bpy.types.Object:
+    """A new cage of `target`'s own, parented to it with an identity transform, so that its space
+    is the target's and `lattice` is given there."""
+    cage = _new_cage(context, f"{target.name} FFD Cage", target, lattice)
+    cage.parent = target
+    cage.matrix_parent_inverse.identity()
+    return cage
+
+
+def add_shared_cage(context: bpy.types.Context, active: bpy.types.Object, lattice: ffd.Lattice,
+                    placement: np.ndarray) -> bpy.types.Object:
+    """A new cage for several targets, unparented, at the world matrix `placement`, with `lattice`
+    in its own space; beside the `active` target."""
+    cage = _new_cage(context, "FFD Cage", active, lattice)
+    cage.matrix_world = mathutils.Matrix(placement.tolist())
     return cage
 
 
@@ -306,9 +324,9 @@ def stack_index(target: bpy.types.Object) -> int:
 
 
 def add_modifier(target: bpy.types.Object, lattice: ffd.Lattice, cage: bpy.types.Object,
-                 strength: float, extrapolate: bool, vertex_group: str) -> bpy.types.Modifier:
+                 strength: float, outside: str, falloff: float, vertex_group: str) -> bpy.types.Modifier:
     """The "KeyRig FFD" Geometry Nodes modifier on `target` at ``stack_index``, its group shared
-    with every FFD of the same degrees and basis."""
+    with every FFD of the same degrees and basis; `lattice` is in the cage's space."""
     index = stack_index(target)
     modifier = target.modifiers.new(MODIFIER_NAME, "NODES")
     target.modifiers.move(len(target.modifiers) - 1, index)
@@ -318,7 +336,7 @@ def add_modifier(target: bpy.types.Object, lattice: ffd.Lattice, cage: bpy.types
     ids = node_inputs.identifiers(tree)
     node_inputs.set_value(modifier, ids[ffd_nodes.CAGE], cage)
     node_inputs.set_value(modifier, ids[ffd_nodes.STRENGTH], float(strength))
-    node_inputs.set_value(modifier, ids[ffd_nodes.EXTRAPOLATE], bool(extrapolate))
+    set_outside(modifier, outside, falloff)
     if vertex_group:
         set_vertex_group(modifier, vertex_group)
     target.modifiers.active = modifier
@@ -345,7 +363,30 @@ def set_vertex_group(modifier: bpy.types.Modifier, name: str) -> None:
     node_inputs.use_attribute(modifier, node_inputs.identifiers(modifier.node_group)[ffd_nodes.MASK], name)
 
 
+def set_outside(modifier: bpy.types.Modifier, outside: str, falloff: float) -> None:
+    """Set the inputs that say how points outside the box deform, for core/ffd's `outside` (one of
+    ffd.OUTSIDE_POLICIES) and `falloff`: Extrapolate, Limit to Cage and Falloff."""
+    ids = node_inputs.identifiers(modifier.node_group)
+    node_inputs.set_value(modifier, ids[ffd_nodes.EXTRAPOLATE], outside == "EXTRAPOLATE")
+    node_inputs.set_value(modifier, ids[ffd_nodes.LIMIT], outside in ("UNTOUCHED", "FALLOFF"))
+    node_inputs.set_value(modifier, ids[ffd_nodes.FALLOFF], float(falloff) if outside == "FALLOFF" else 0.0)
+
+
+def outside_of(modifier: bpy.types.Modifier) -> tuple[str, float]:
+    """(outside, falloff) as core/ffd takes them, from the modifier's inputs (a group of an older
+    recipe has no Limit to Cage: it clamps or extrapolates)."""
+    ids = node_inputs.identifiers(modifier.node_group)
+    if ffd_nodes.LIMIT in ids and node_inputs.value(modifier, ids[ffd_nodes.LIMIT]):
+        falloff = float(node_inputs.value(modifier, ids[ffd_nodes.FALLOFF]))
+        return ("FALLOFF", falloff) if falloff > 0 else ("UNTOUCHED", 0.0)
+    return ("EXTRAPOLATE" if node_inputs.value(modifier, ids[ffd_nodes.EXTRAPOLATE]) else "CLAMP"), 0.0
+
+
 def set_frame(modifier: bpy.types.Modifier, lattice: ffd.Lattice) -> None:
+    """Set the modifier's frame inputs, the public way to place its box: Origin (P0) and Axis S,
+    T, U, in the cage object's local space (hidden in the modifier's panel; scripts set them here
+    or with ``keyrig.ffd_set_box``). The cage's ``keyrig_rest`` must be the lattice's rest points
+    (``new_cage_mesh``), or an untouched cage is no longer the identity."""
     ids = node_inputs.identifiers(modifier.node_group)
     node_inputs.set_value(modifier, ids[ffd_nodes.ORIGIN], lattice.origin.tolist())
     for name, axis in zip(ffd_nodes.AXES, lattice.axes):

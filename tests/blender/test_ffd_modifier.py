@@ -103,14 +103,22 @@ def editing_a_moved_cage(keyrig, run, seed: int) -> Iterator[tuple[bpy.types.Obj
         bpy.ops.object.mode_set(mode="OBJECT")
 
 
-def reference(keyrig, obj, degrees, basis, cage_points, outside="CLAMP") -> np.ndarray:
-    """The core's float64 FFD of the object's vertices: the control points are the core's rest
-    cage plus each cage vertex's displacement from the rest position KeyRig stored with it."""
+def transform(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
+    return points @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def reference(keyrig, obj, degrees, basis, cage_points, outside="CLAMP", falloff=0.0) -> np.ndarray:
+    """The core's float64 FFD of the object's vertices, in the cage's space as the modifier works:
+    the vertices taken there through both objects' world matrices, deformed, and taken back. The
+    control points are the core's rest cage plus each cage vertex's displacement from the rest
+    position KeyRig stored with it."""
     lattice = frame(keyrig, obj, degrees, basis)
     cage = cage_of(keyrig, obj)
     rest = vectors(cage.data.attributes["keyrig_rest"].data, "vector", len(cage.data.vertices))
     points = lattice.rest_points() + (cage_points - rest)
-    return keyrig.core.ffd.deform(lattice, points, original(obj), outside)
+    to_object = np.linalg.inv(np.array(obj.matrix_world)) @ np.array(cage.matrix_world)
+    in_cage = transform(np.linalg.inv(to_object), original(obj))
+    return transform(to_object, keyrig.core.ffd.deform(lattice, points, in_cage, outside, falloff))
 
 
 def box_size(keyrig, obj, degrees, basis) -> float:
@@ -158,14 +166,14 @@ def test_rotated_scaled_objects_and_moved_cages_match_the_reference(keyrig, scen
     assert np.abs(cosines).max() > 0.05, "the local frame should be sheared"
     cage = cage_of(keyrig, obj)
     moved = move_cage(cage, seed=3)
-    # And the cage object itself moved and turned: Object Info (Relative) sees its points in the
-    # object's space, cage.matrix_local @ co since the cage's parent is the object.
+    # And the cage object itself moved and turned: it carries the box and its deformation along,
+    # as a Lattice object does, since the modifier works in the cage's space.
+    before = evaluated(obj)
     cage.location = (0.3, -0.2, 0.1)
     cage.rotation_euler = (0.0, 0.0, 0.2)
     bpy.context.view_layer.update()
-    matrix = np.array(cage.matrix_local)
-    seen = moved @ matrix[:3, :3].T + matrix[:3, 3]
-    error = np.abs(evaluated(obj) - reference(keyrig, obj, degrees, "BERNSTEIN", seen)).max()
+    assert np.abs(evaluated(obj) - before).max() > 1e-2
+    error = np.abs(evaluated(obj) - reference(keyrig, obj, degrees, "BERNSTEIN", moved)).max()
     assert error <= 1e-5 * box_size(keyrig, obj, degrees, "BERNSTEIN")
 
 
