@@ -102,6 +102,22 @@ def _resolution(more: str = "") -> IntVectorProperty:
     )
 
 
+def _box_origin(space: str) -> FloatVectorProperty:
+    return FloatVectorProperty(name="Box Origin", size=3, subtype="TRANSLATION",
+                               description=f"The box's lower corner P0, {space}")
+
+
+def _box_size() -> FloatVectorProperty:
+    # No hard minimum: a zero or negative size from a script is refused with a reason.
+    return FloatVectorProperty(name="Box Size", size=3, default=(2.0, 2.0, 2.0), soft_min=0.0,
+                               subtype="XYZ_LENGTH", description="The box's edge lengths along its own axes (each > 0)")
+
+
+def _box_rotation() -> FloatVectorProperty:
+    return FloatVectorProperty(name="Box Rotation", size=3, subtype="EULER",
+                               description="The box's rotation about its origin corner, XYZ Euler")
+
+
 class LatticeProperties:
     """The options of a new FFD, shared by ``keyrig.ffd_add`` and the panel's settings."""
 
@@ -115,15 +131,9 @@ class LatticeProperties:
         description="Room around the mesh on each side, as a fraction of its size along each axis",
     )
     fit: EnumProperty(name="Fit", items=FITS, default="BOUNDS", description="How the box is chosen")
-    box_origin: FloatVectorProperty(
-        name="Box Origin", size=3, subtype="TRANSLATION",
-        description="The custom box's lower corner P0, in the space Fit Along names")
-    box_size: FloatVectorProperty(
-        name="Box Size", size=3, default=(2.0, 2.0, 2.0), soft_min=0.0, subtype="XYZ_LENGTH",
-        description="The custom box's edge lengths along its own axes (each > 0)")
-    box_rotation: FloatVectorProperty(
-        name="Box Rotation", size=3, subtype="EULER",
-        description="The custom box's rotation about its origin corner, XYZ Euler")
+    box_origin: _box_origin("in the space Fit Along names")
+    box_size: _box_size()
+    box_rotation: _box_rotation()
     outside: EnumProperty(name="Outside", items=OUTSIDE, default="CLAMP",
                           description="How points outside the cage deform")
     # No hard minimum: a negative distance from a script is refused with a reason, not clamped.
@@ -558,12 +568,13 @@ class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
             if rig.cage.data.shape_keys is not None:
                 raise Refusal(f"Cage '{rig.cage.name}' has shape keys, which would put its points "
                               "back: reset or remove them in its Shape Keys instead")
-        for rig in work:
-            if rig.cage.mode == "EDIT":
-                _reset_edit_mesh(rig.cage)
+        cages = list({rig.cage.name: rig.cage for rig in work}.values())
+        for cage in cages:
+            if cage.mode == "EDIT":
+                _reset_edit_mesh(cage)
             else:
-                ffd_rig.write_positions(rig.cage.data, ffd_rig.cage_points(rig.cage)[1])
-        return f"Reset {_plural(len(work), 'cage')} to rest"
+                ffd_rig.write_positions(cage.data, ffd_rig.cage_points(cage)[1])
+        return f"Reset {_plural(len(cages), 'cage')} to rest"
 
 
 class KEYRIG_OT_ffd_vertex_group(_FFDOperator, bpy.types.Operator):
@@ -687,6 +698,63 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
         self.report({"WARNING"}, f"Fewer control points (or a B-spline or linear basis) can only "
                     f"approximate the old deformation: the mesh moved by up to {worst:.4g}")
         return f"Set the FFD of {where} to {label} by a least-squares refit"
+
+
+class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
+    """Move and resize the FFD's box, in the cage's space: the rest cage is fitted to the new box
+    and every control point keeps its displacement from rest"""
+
+    bl_idname = "keyrig.ffd_set_box"
+    bl_label = "Set FFD Box"
+
+    box_origin: _box_origin("in the cage object's space")
+    box_size: _box_size()
+    box_rotation: _box_rotation()
+
+    def draw(self, context: bpy.types.Context) -> None:
+        self.layout.use_property_split = True
+        for name in ("box_origin", "box_size", "box_rotation"):
+            self.layout.prop(self, name)
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        try:
+            work = rigs(context, self.target, whole_cages=True)
+        except Refusal:
+            return self.execute(context)
+        box = ffd.box_of(work[0].lattice)
+        if box is not None:
+            for name, value in zip(("box_origin", "box_size", "box_rotation"), box):
+                if not self.properties.is_property_set(name):
+                    setattr(self, name, value.tolist())
+        return context.window_manager.invoke_props_dialog(
+            self, title=f"Set the Box of '{work[0].cage.name if work[0].cage else work[0].obj.name}'",
+            confirm_text="Set Box")
+
+    def run(self, context: bpy.types.Context) -> str:
+        work = rigs(context, self.target, whole_cages=True)
+        box = tuple(tuple(getattr(self, name)) for name in ("box_origin", "box_size", "box_rotation"))
+        plans = {}
+        for rig in work:
+            _check_cage(rig)
+            _check_editable(rig.cage)
+            if rig.cage.data.shape_keys is not None:
+                raise Refusal(f"Cage '{rig.cage.name}' has shape keys, whose points would stay in the old "
+                              "box: remove them first")
+            problem = rig.points_problem()
+            if problem is not None:
+                raise Refusal(f"The FFD of '{rig.obj.name}' cannot be moved: {problem}")
+            lattice = custom_box(box, rig.lattice.degrees, rig.lattice.basis)
+            _check_reach(lattice, f"'{rig.obj.name}'")
+            if rig.cage.name not in plans:
+                positions, rest = ffd_rig.cage_points(rig.cage)
+                plans[rig.cage.name] = (rig.cage, lattice, lattice.rest_points() + (positions - rest))
+        for cage, lattice, points in plans.values():
+            ffd_rig.set_rest(cage.data, lattice, points)
+        for rig in work:
+            ffd_rig.set_frame(rig.modifier, plans[rig.cage.name][1])
+            rig.obj.update_tag()
+        names = ", ".join(f"'{name}'" for name in plans)
+        return f"Moved the box of {names} ({_plural(len(work), 'object')}), keeping its control points' moves"
 
 
 def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Lattice,
@@ -815,6 +883,7 @@ CLASSES = (
     KEYRIG_OT_ffd_reset,
     KEYRIG_OT_ffd_vertex_group,
     KEYRIG_OT_ffd_set_resolution,
+    KEYRIG_OT_ffd_set_box,
     KEYRIG_OT_ffd_apply,
     KEYRIG_OT_ffd_bake_shape_key,
     KEYRIG_OT_ffd_remove,

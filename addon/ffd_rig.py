@@ -285,6 +285,13 @@ def _new_cage(context: bpy.types.Context, name: str, beside: bpy.types.Object,
     return cage
 
 
+def set_rest(mesh: bpy.types.Mesh, lattice: ffd.Lattice, points: np.ndarray) -> None:
+    """Give a cage mesh `lattice`'s rest points (``keyrig_rest``) and the control points `points`."""
+    rest = np.asarray(lattice.rest_points(), dtype=np.float32)
+    mesh.attributes[ffd_nodes.REST_ATTRIBUTE].data.foreach_set("vector", rest.ravel())
+    write_positions(mesh, points)
+
+
 def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.Lattice) -> bpy.types.Object:
     """A new cage of `target`'s own, parented to it with an identity transform, so that its space
     is the target's and `lattice` is given there."""

@@ -9,6 +9,7 @@ starts at the FFD's current size.
 
 from __future__ import annotations
 
+import math
 import textwrap
 
 import bpy
@@ -21,18 +22,29 @@ from .ffd_operators import (
     KEYRIG_OT_ffd_bake_shape_key,
     KEYRIG_OT_ffd_remove,
     KEYRIG_OT_ffd_reset,
+    KEYRIG_OT_ffd_set_box,
     KEYRIG_OT_ffd_set_resolution,
     KEYRIG_OT_ffd_vertex_group,
     LatticeProperties,
-    draw_resolution,
+    draw_lattice_options,
 )
+from .core import ffd
 
 #: Characters per line of a wrapped warning in the sidebar at its default width.
 _WRAP = 38
 
 
+CAGES = (
+    ("SHARED", "One Shared", "One cage around all the selected meshes"),
+    ("EACH", "One Each", "A cage of its own for each selected mesh"),
+)
+
+
 class KEYRIG_PG_ffd(LatticeProperties, bpy.types.PropertyGroup):
     """The FFD panel's options for new lattices."""
+
+    cage: bpy.props.EnumProperty(name="Cage", items=CAGES, default="SHARED",
+                                 description="With several meshes selected: one cage for all, or one each")
 
 
 def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
@@ -75,22 +87,66 @@ def _warning(layout: bpy.types.UILayout, text: str) -> None:
         column.label(text=line, icon="ERROR" if index == 0 else "BLANK1")
 
 
-def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
-    modifier = rig.modifier
-    ids = node_inputs.identifiers(modifier.node_group)
+def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig, active: bpy.types.Object) -> None:
+    """The shown FFD: a target's own settings and buttons, or, when a cage of several targets is
+    active, the cage's: its targets (each with its own Apply and Remove) and buttons for all."""
+    targets = ffd_rig.targets_of_cage(rig.cage) if rig.cage is not None else []
+    whole = active == rig.cage and len(targets) > 1
     box = layout.box()
-    box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
+    if whole:
+        box.label(text=f"{rig.cage.name}: {rig.label}, {len(targets)} objects", icon="MOD_LATTICE")
+    else:
+        box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
+        if len(targets) > 1:
+            box.label(text=f"Cage shared with {len(targets) - 1} other "
+                      f"object{'' if len(targets) == 2 else 's'}", icon="LINKED")
+    for owner, modifier in targets if whole else [(rig.obj, rig.modifier)]:
+        try:
+            _draw_problems(box, ffd_rig.Rig.of(owner, modifier))
+        except ValueError as error:  # a frame that is no lattice
+            _warning(box, f"The FFD of '{owner.name}' cannot be used: {error}.")
+    if whole:
+        column = box.column(align=True)
+        for owner, _ in targets:
+            row = column.row(align=True)
+            row.label(text=owner.name, icon="OBJECT_DATA")
+            _button(row, KEYRIG_OT_ffd_apply, owner, text="", icon="CHECKMARK", emboss=False)
+            _button(row, KEYRIG_OT_ffd_remove, owner, text="", icon="X", emboss=False)
+    else:
+        _draw_inputs(box, rig)
+    _draw_box(box, rig)
+    owner = rig.cage if whole else rig.obj
+    row = box.row(align=True)
+    _button(row, KEYRIG_OT_ffd_reset, owner, icon="LOOP_BACK")
+    _button(row, KEYRIG_OT_ffd_remove, owner, text="Remove All" if whole else "Remove", icon="X")
+    row = box.row(align=True)
+    _button(row, KEYRIG_OT_ffd_apply, owner, text="Apply All" if whole else "Apply", icon="CHECKMARK")
+    _button(row, KEYRIG_OT_ffd_bake_shape_key, owner, text="Bake Shape Keys" if whole else "Bake Shape Key",
+            icon="SHAPEKEY_DATA")
+    # Dialogs, starting at the cage's own size and box; a shared cage changes for all its targets.
+    row = box.row(align=True)
+    _button(row, KEYRIG_OT_ffd_set_resolution, owner, text="Set Resolution…", icon="MOD_SUBSURF")
+    _button(row, KEYRIG_OT_ffd_set_box, owner, text="Set Box…", icon="CUBE")
+
+
+def _draw_problems(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     broken = rig.tree_problem()
     if broken is not None:
-        _warning(box, f"The FFD may not deform '{rig.obj.name}': {broken}.")
+        _warning(layout, f"The FFD may not deform '{rig.obj.name}': {broken}.")
     problem = rig.cage_problem()
     if problem is not None:
-        _warning(box, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
+        _warning(layout, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
     else:
         for problem in (rig.points_problem(), rig.space_problem()):
             if problem is not None:
-                _warning(box, f"The FFD cannot deform '{rig.obj.name}' as shown: {problem}.")
-    column = box.column()
+                _warning(layout, f"The FFD cannot deform '{rig.obj.name}' as shown: {problem}.")
+
+
+def _draw_inputs(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
+    """One FFD modifier's live inputs."""
+    modifier = rig.modifier
+    ids = node_inputs.identifiers(modifier.node_group)
+    column = layout.column()
     column.use_property_split = True
     node_inputs.draw(column, modifier, ids[ffd_nodes.CAGE], text="Cage")
     node_inputs.draw(column, modifier, ids[ffd_nodes.STRENGTH], text="Strength", slider=True)
@@ -105,35 +161,54 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     decorator = row.row()  # where the other rows have their keyframe decorator
     decorator.ui_units_x = 1.0
     decorator.label(icon="BLANK1")
-    if rig.lattice.basis == "BERNSTEIN":
+    limited = ffd_nodes.LIMIT in ids and node_inputs.value(modifier, ids[ffd_nodes.LIMIT])
+    if rig.lattice.basis == "BERNSTEIN" and not limited:
         node_inputs.draw(column, modifier, ids[ffd_nodes.EXTRAPOLATE], text="Extrapolate")
-    row = box.row(align=True)
-    _button(row, KEYRIG_OT_ffd_reset, rig, icon="LOOP_BACK")
-    _button(row, KEYRIG_OT_ffd_remove, rig, text="Remove", icon="X")
-    row = box.row(align=True)
-    _button(row, KEYRIG_OT_ffd_apply, rig, text="Apply", icon="CHECKMARK")
-    _button(row, KEYRIG_OT_ffd_bake_shape_key, rig, text="Bake Shape Key", icon="SHAPEKEY_DATA")
-    # A dialog, starting at the cage's own size.
-    _button(box, KEYRIG_OT_ffd_set_resolution, rig, text="Set Resolution…", icon="MOD_SUBSURF")
+    if ffd_nodes.LIMIT in ids:  # groups of older recipes have no Limit to Cage
+        node_inputs.draw(column, modifier, ids[ffd_nodes.LIMIT], text="Limit to Cage")
+        if limited:
+            node_inputs.draw(column, modifier, ids[ffd_nodes.FALLOFF], text="Falloff")
 
 
-def _button(layout: bpy.types.UILayout, operator: type, rig: ffd_rig.Rig, **options):
+def _draw_box(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
+    """The box in the cage's space, as Set Box takes it (a sheared frame has no such form)."""
+    box = ffd.box_of(rig.lattice)
+    column = layout.column(align=True)
+    if box is None:
+        column.label(text="Box: sheared in the cage's space", icon="CUBE")
+        return
+    origin, size, rotation = box
+    column.label(text="Box, in the cage's space", icon="CUBE")
+    for label, text in (("Origin", "  ".join(f"{value:.4g}" for value in origin)),
+                        ("Size", " × ".join(f"{value:.4g}" for value in size)),
+                        ("Rotation", "  ".join(f"{math.degrees(value):.4g}°" for value in rotation))):
+        split = column.split(factor=0.3, align=True)
+        split.alignment = "RIGHT"
+        split.label(text=label)
+        split.label(text=text)
+
+
+def _button(layout: bpy.types.UILayout, operator: type, obj: bpy.types.Object, **options):
     button = layout.operator(operator.bl_idname, **options)
-    button.target = rig.obj.name
+    button.target = obj.name
     return button
 
 
-def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd) -> None:
+def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, context: bpy.types.Context) -> None:
     box = layout.box()
     box.label(text="New FFD", icon="ADD")
     column = box.column()
     column.use_property_split = True
-    draw_resolution(column, settings, "resolution", "Resolution")
-    for name in ("basis", "orientation", "padding", "outside"):
-        column.prop(settings, name)
+    draw_lattice_options(column, settings)
+    meshes = [obj for obj in context.selected_objects if obj.type == "MESH"]
+    several = len(meshes) > 1
+    if several:
+        column.row().prop(settings, "cage", expand=True)
     button = box.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
-    for name in ("resolution", "basis", "orientation", "padding", "outside"):
+    for name in ("resolution", "basis", "fit", "orientation", "padding", "box_origin", "box_size", "box_rotation",
+                 "outside", "falloff"):
         setattr(button, name, getattr(settings, name))
+    button.shared = several and settings.cage == "SHARED"
 
 
 class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
@@ -150,8 +225,8 @@ class KEYRIG_PT_view_3d_ffd(bpy.types.Panel):
         settings = context.scene.keyrig_ffd
         rig = active_rig(context)
         if rig is not None:
-            _draw_rig(self.layout, rig)
-        _draw_new(self.layout, settings)
+            _draw_rig(self.layout, rig, context.active_object)
+        _draw_new(self.layout, settings, context)
 
 
 class KEYRIG_MT_object_ffd(bpy.types.Menu):

@@ -56,7 +56,7 @@ class RecordingLayout:
     def label(self, text: str = "", icon: str = "NONE") -> None:
         self.calls["label"].append(text)
 
-    def operator(self, idname: str, text: str = "", icon: str = "NONE") -> RecordedButton:
+    def operator(self, idname: str, text: str = "", icon: str = "NONE", emboss: bool = True) -> RecordedButton:
         button = RecordedButton()
         self.calls["operator"].append((idname, text, icon, button))
         return button

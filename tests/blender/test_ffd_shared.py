@@ -59,7 +59,7 @@ def world_reference(keyrig, obj, degrees, basis, outside="CLAMP", falloff=0.0) -
     lattice = frame(keyrig, obj, degrees, basis)
     world_lattice = keyrig.ffd_operators.into(to_world, lattice)
     rest = vectors(cage.data.attributes["keyrig_rest"].data, "vector", len(cage.data.vertices))
-    moved = vectors(cage.data.vertices, "co", len(cage.data.vertices))
+    moved = evaluated(cage)  # its shape keys, hooks and Armature modifier included
     points = transform(to_world, lattice.rest_points() + moved - rest)
     vertices = transform(np.array(obj.matrix_world), original(obj))
     return keyrig.core.ffd.deform(world_lattice, points, vertices, outside, falloff)
@@ -258,6 +258,103 @@ def test_a_hundred_targets_share_one_cage(keyrig, scene, run):
         assert error <= 1e-5 * scale_of(keyrig, obj, (2, 2, 1))
     assert run("ffd_remove", target=objects[50].name)[0] == {"FINISHED"}
     assert len(keyrig.ffd_rig.targets_of_cage(cage)) == 99
+
+
+# --- cages that move with the rig -----------------------------------------------------------
+
+
+def armature(name: str = "Rig") -> tuple[bpy.types.Object, str]:
+    """An armature with one bone "Cage" from (0, 0, 0) to (0, 0, 1), in Object Mode."""
+    data = bpy.data.armatures.new(name)
+    rig = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(rig)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode="EDIT")
+    bone = data.edit_bones.new("Cage")
+    bone.head, bone.tail = (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return rig, "Cage"
+
+
+def key_pose(rig: bpy.types.Object, frames: dict[int, dict]) -> None:
+    """Key the bone's location and scale at each frame."""
+    bone = rig.pose.bones["Cage"]
+    for frame_number, pose in frames.items():
+        bone.location = pose.get("location", (0.0, 0.0, 0.0))
+        bone.scale = pose.get("scale", (1.0, 1.0, 1.0))
+        bone.keyframe_insert("location", frame=frame_number)
+        bone.keyframe_insert("scale", frame=frame_number)
+
+
+FRAMES = {1: {}, 12: {"location": (0.3, -0.2, 0.5), "scale": (1.4, 1.0, 0.6)},
+          24: {"location": (-0.4, 0.1, 0.0), "scale": (0.7, 1.2, 1.1)}}
+
+
+def check_playback(keyrig, objects, degrees, frames=(1, 6, 12, 18, 24)) -> list[np.ndarray]:
+    """At each frame, every object against the world reference; returns the shapes seen."""
+    shapes = []
+    for frame_number in frames:
+        bpy.context.scene.frame_set(frame_number)
+        for obj in objects:
+            shown = world_evaluated(obj)
+            error = np.abs(shown - world_reference(keyrig, obj, degrees, "BERNSTEIN")).max()
+            assert error <= 1e-5 * scale_of(keyrig, obj, degrees), (frame_number, obj.name, error)
+            shapes.append(shown)
+    return shapes
+
+
+def shared_rig(run, keyrig) -> tuple[list[bpy.types.Object], bpy.types.Object]:
+    objects = three_objects()
+    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
+    return objects, cage_of(objects[0], keyrig)
+
+
+def test_a_deformed_cage_parented_to_a_bone_carries_its_deformation_along(keyrig, scene, run):
+    objects, cage = shared_rig(run, keyrig)
+    move_cage(cage, seed=20)
+    rig, bone = armature()
+    matrix = cage.matrix_world.copy()
+    cage.parent, cage.parent_type, cage.parent_bone = rig, "BONE", bone
+    cage.matrix_world = matrix
+    key_pose(rig, FRAMES)
+    shapes = check_playback(keyrig, objects, (2, 2, 2))
+    assert np.abs(shapes[0] - shapes[6]).max() > 1e-2  # it did move objects[0] between frames
+
+
+def test_a_cage_squashed_by_an_armature_modifier_squashes_every_target(keyrig, scene, run):
+    objects, cage = shared_rig(run, keyrig)
+    rig, bone = armature()
+    group = cage.vertex_groups.new(name=bone)
+    group.add(list(range(len(cage.data.vertices))), 1.0, "REPLACE")
+    modifier = cage.modifiers.new("Armature", "ARMATURE")
+    modifier.object = rig
+    key_pose(rig, FRAMES)
+    shapes = check_playback(keyrig, objects, (2, 2, 2))
+    assert np.abs(shapes[0] - shapes[6]).max() > 1e-2
+
+
+def test_hooks_and_shape_keys_on_the_cage_deform_the_targets(keyrig, scene, run):
+    objects, cage = shared_rig(run, keyrig)
+    handle = bpy.data.objects.new("Handle", None)
+    bpy.context.scene.collection.objects.link(handle)
+    handle.location = transform(np.array(cage.matrix_world), original(cage))[0]
+    hook = cage.modifiers.new("Hook", "HOOK")
+    hook.object = handle
+    hook.vertex_indices_set([0, 1])
+    bpy.context.view_layer.update()
+    hook.matrix_inverse = handle.matrix_world.inverted()
+    for frame_number, offset in ((1, 0.0), (24, 0.6)):
+        handle.location.x += offset
+        handle.keyframe_insert("location", frame=frame_number)
+    cage.shape_key_add(name="Basis", from_mix=False)
+    key = cage.shape_key_add(name="Bulge", from_mix=False)
+    points = vectors(cage.data.vertices, "co", len(cage.data.vertices))
+    key.data.foreach_set("co", (points + [0.0, 0.0, 0.3]).astype(np.float32).ravel())
+    for frame_number, value in ((1, 0.0), (12, 1.0), (24, 0.5)):
+        key.value = value
+        key.keyframe_insert("value", frame=frame_number)
+    shapes = check_playback(keyrig, objects, (2, 2, 2))
+    assert np.abs(shapes[0] - shapes[3]).max() > 1e-2
 
 
 # --- custom boxes -------------------------------------------------------------------------------

@@ -129,7 +129,7 @@ def test_the_panel_shows_the_active_rig_and_its_buttons(keyrig, scene, run) -> N
     assert "Blob: 3×3×3 Bernstein" in layout.calls["label"]
     buttons = {idname: button for idname, _, _, button in layout.calls["operator"]}
     assert set(buttons) == {"keyrig.ffd_add", "keyrig.ffd_reset", "keyrig.ffd_remove", "keyrig.ffd_apply",
-                            "keyrig.ffd_bake_shape_key", "keyrig.ffd_set_resolution"}
+                            "keyrig.ffd_bake_shape_key", "keyrig.ffd_set_resolution", "keyrig.ffd_set_box"}
     for idname, button in buttons.items():
         assert set(vars(button)) <= set(_operator_properties(idname).keys()), idname
         if idname != "keyrig.ffd_add":
@@ -254,3 +254,66 @@ def test_the_object_menu_offers_the_ffd_commands(keyrig, scene) -> None:
     for idname, *_ in layout.calls["operator"]:
         module, name = idname.split(".")
         assert hasattr(getattr(bpy.ops, module), name), idname
+
+
+def three_meshes() -> list[bpy.types.Object]:
+    objects = [mesh_object(f"Part{index}", cloud(50, seed=index) + index) for index in range(3)]
+    for obj in objects:
+        obj.select_set(True)
+    return objects
+
+
+def test_with_several_meshes_selected_the_panel_offers_one_shared_cage(keyrig, scene, run) -> None:
+    three_meshes()
+    layout = draw_panel(keyrig)
+    assert (scene.keyrig_ffd, "cage") in layout.calls["prop"]
+    ((idname, _, _, button),) = layout.calls["operator"]
+    assert idname == "keyrig.ffd_add" and button.shared is True
+    assert run("ffd_add", **vars(button))[0] == {"FINISHED"}
+    assert len({cage_of(keyrig, obj) for obj in bpy.data.objects if obj.modifiers}) == 1
+    scene.keyrig_ffd.cage = "EACH"
+    assert draw_panel(keyrig).calls["operator"][-1][3].shared is False
+
+
+def test_a_shared_cage_lists_its_targets_and_acts_on_all_or_one(keyrig, scene, run) -> None:
+    objects = three_meshes()
+    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
+    cage = cage_of(keyrig, objects[0])
+    assert bpy.context.active_object == cage
+    layout = draw_panel(keyrig)
+    assert f"{cage.name}: 3×3×3 Bernstein, 3 objects" in layout.calls["label"]
+    assert all(obj.name in layout.calls["label"] for obj in objects)
+    buttons = [(idname, text, button.target) for idname, text, _, button in layout.calls["operator"]]
+    for obj in objects:  # each target's own Apply and Remove
+        assert ("keyrig.ffd_apply", "", obj.name) in buttons and ("keyrig.ffd_remove", "", obj.name) in buttons
+    for idname, text in (("keyrig.ffd_reset", ""), ("keyrig.ffd_remove", "Remove All"), ("keyrig.ffd_apply", "Apply All"),
+                         ("keyrig.ffd_set_resolution", "Set Resolution…"), ("keyrig.ffd_set_box", "Set Box…")):
+        assert (idname, text, cage.name) in buttons
+    assert "Box, in the cage's space" in layout.calls["label"]
+    # A target shows its own settings, says it shares the cage, and its buttons act on it alone.
+    bpy.context.view_layer.objects.active = objects[1]
+    layout = draw_panel(keyrig)
+    assert "Cage shared with 2 other objects" in layout.calls["label"]
+    assert {button.target for idname, _, _, button in layout.calls["operator"] if idname != "keyrig.ffd_add"} == {"Part1"}
+    assert any(name.endswith("]") or name in data.bl_rna.properties for data, name in layout.calls["prop"])
+
+
+def test_set_box_moves_the_rest_cage_and_keeps_every_displacement(keyrig, scene, run) -> None:
+    objects = three_meshes()
+    assert run("ffd_add", resolution=(3, 2, 3), shared=True)[0] == {"FINISHED"}
+    cage = cage_of(keyrig, objects[0])
+    moved = move_cage(cage, seed=3)
+    rest = keyrig.ffd_rig.cage_points(cage)[1]
+    box = dict(box_origin=(-2.0, -1.0, -1.5), box_size=(4.0, 3.0, 2.5), box_rotation=(0.2, 0.0, -0.4))
+    result, message = run("ffd_set_box", target=cage.name, **box)
+    assert result == {"FINISHED"}, message
+    lattice = keyrig.core.ffd.box_lattice(*box.values(), (2, 1, 2))
+    positions, new_rest = keyrig.ffd_rig.cage_points(cage)
+    np.testing.assert_allclose(new_rest, lattice.rest_points(), rtol=0, atol=1e-6)
+    np.testing.assert_allclose(positions - new_rest, moved - rest, rtol=0, atol=1e-5)
+    for obj in objects:
+        rig = keyrig.ffd_rig.Rig.of(obj, modifier_of(obj))
+        np.testing.assert_allclose(rig.lattice.axes, lattice.axes, rtol=0, atol=1e-6)
+    result, message = run("ffd_set_box", target=cage.name, box_origin=(0, 0, 0), box_size=(1, 0, 1))
+    assert result == {"CANCELLED"} and "box_size must be > 0" in message
+    np.testing.assert_array_equal(keyrig.ffd_rig.cage_points(cage)[1], new_rest)
