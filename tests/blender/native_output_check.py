@@ -62,6 +62,25 @@ def main(zip_path: str, blend_path: str) -> None:
         mesh_object(name, cloud())
         assert bpy.ops.keyrig.ffd_add(resolution=(3, 4, 5), basis=name.split()[1]) == {"FINISHED"}
         move_cage(bpy.context.active_object, seed=len(name))
+    # One shared cage, moved and turned, fading out past a custom box; and a box leaving its
+    # outside untouched.
+    shared = [f"Shared {index}" for index in range(2)]
+    for index, name in enumerate(shared):
+        mesh_object(name, cloud()).location = (2.5 * index, 0.0, 0.0)
+    for name in shared:
+        bpy.data.objects[name].select_set(True)
+    assert bpy.ops.keyrig.ffd_add(resolution=(3, 2, 3), shared=True, fit="CUSTOM", orientation="WORLD",
+                                  box_origin=(-0.5, -1.5, 0.5), box_size=(3.0, 2.0, 0.6),
+                                  box_rotation=(0.0, 0.2, 0.3), outside="FALLOFF", falloff=0.4) == {"FINISHED"}
+    cage = bpy.context.active_object
+    move_cage(cage, seed=2, scale=0.3)
+    cage.location.x += 0.2
+    cage.rotation_euler.z = 0.1
+    mesh_object("Untouched", cloud())
+    assert bpy.ops.keyrig.ffd_add(resolution=(2, 3, 2), fit="CUSTOM", box_origin=(-0.5, -1.0, 0.4),
+                                  box_size=(1.0, 1.5, 0.5), outside="UNTOUCHED") == {"FINISHED"}
+    move_cage(bpy.context.active_object, seed=3)
+    names += shared + ["Untouched"]
     meshes = {name: evaluated(bpy.data.objects[name]) for name in names}
     mesh_object("Unusable Cage", cloud())
     assert bpy.ops.keyrig.ffd_add(resolution=(3, 3, 3)) == {"FINISHED"}
