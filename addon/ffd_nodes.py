@@ -5,14 +5,15 @@ in the cage's space, as Blender's Lattice modifier works in the lattice's:
 
 - the cage's evaluated mesh (its shape keys, hooks and Armature modifier included) comes in
   through Object Info in its own space (Original), and each control point's displacement
-  P_ijk − rest_ijk is one Sample Index on it with a constant index, of the field
+  P_ijk − rest_ijk (taken into the object's space once per point) is one Sample Index on it with a
+  constant index, of the field
   position − ``keyrig_rest`` (the cage's rest positions, stored on the cage). A constant index
   makes Sample Index output a single value, so each displacement is computed once, not once per
   vertex;
 - the frame inputs P0, S, T, U are in the cage's space too. A second Object Info (Relative) gives
   M, the cage's space in the object's, so moving, turning or parenting either object moves the
-  box with the cage. The frame is taken into the object's space once (M·P0, M·S, ...), and the
-  summed displacement per point by M's linear part;
+  box with the cage. The frame and the displacements are taken into the object's space once
+  (M·P0, M·S, ..., M·d_ijk);
 - (s, t, u) come from the inverse frame, s = (P − P0)·(T×U)/det and so on, computed once;
 - the sum runs as three successive contractions, Σ_k B_k(u)·Σ_j B_j(t)·Σ_i B_i(s)·d_ijk, the
   smallest number of multiply-adds.
@@ -160,17 +161,22 @@ class _Tree:
 # --- the per-axis weights ---------------------------------------------------------------------
 
 
-def _weights_tree(basis_name: str, degree: int) -> bpy.types.NodeTree:
-    """Outputs W0..Wl, the axis' basis functions at "Parameter", each as a vector (w, w, w)."""
+def _weights_tree(basis_name: str, degree: int, continued: bool = False) -> bpy.types.NodeTree:
+    """Outputs W0..Wl, the axis' basis functions at "Parameter", each as a vector (w, w, w);
+    `continued` adds the input "Past", l·(s − clamp(s)), and continues the weights linearly past
+    the box by it (core/ffd._extend; give it the clamped parameter)."""
     if basis_name == "BSPLINE" and degree + 1 < 4:
         basis_name = "BERNSTEIN"  # as core/ffd: below four points the B-spline is Bernstein
     if basis_name != "BERNSTEIN" and degree == 0:
         basis_name = "BERNSTEIN"
+    continued = continued and degree > 0
 
     def build(tag: dict) -> bpy.types.NodeTree:
         label = basis_name.title().replace("Bspline", "B-spline")
-        tree = _Tree(f"KeyRig FFD {label} Weights {degree}", tag)
+        tree = _Tree(f"KeyRig FFD {label} {'Continued ' if continued else ''}Weights {degree}", tag)
         tree.socket("Parameter", "NodeSocketFloat")
+        if continued:
+            tree.socket("Past", "NodeSocketFloat")
         for index in range(degree + 1):
             tree.socket(f"W{index}", "NodeSocketVector", "OUTPUT")
         parameter = tree.inputs.outputs["Parameter"]
@@ -180,6 +186,8 @@ def _weights_tree(basis_name: str, degree: int) -> bpy.types.NodeTree:
             "LINEAR": _linear_weights,
             "BSPLINE": _bspline_weights,
         }[basis_name](tree, parameter, degree)
+        if continued:
+            _extend(tree, scalars, tree.inputs.outputs["Past"])
         tree.next_column()
         output = tree.output_node()
         for index, weight in enumerate(scalars):
@@ -192,7 +200,8 @@ def _weights_tree(basis_name: str, degree: int) -> bpy.types.NodeTree:
             tree.feed(output.inputs[index], combine.outputs[0])
         return tree.tree
 
-    return cached({"kind": "weights", "basis": basis_name, "degree": degree}, build)
+    tag = {"kind": "weights", "basis": basis_name, "degree": degree}
+    return cached(dict(tag, continued=True) if continued else tag, build)
 
 
 def _powers(tree: _Tree, value: Socket, degree: int) -> list[Socket | float]:
@@ -365,30 +374,28 @@ def _layer_tree(points_s: int, points_t: int) -> bpy.types.NodeTree:
 
 
 def _extend(tree: _Tree, weights: list[Socket], past: Socket) -> None:
-    """core/ffd._extend: continue one axis' weights linearly beyond the box, `past` being
+    """core/ffd._extend: continue one axis' scalar weights linearly beyond the box, `past` being
     l·(s − clamp(s)) (0 inside): + on the end point, − on its neighbour, at either end."""
     high = tree.math("MAXIMUM", past, 0.0)
     low = tree.math("MINIMUM", past, 0.0)
-    weights[-1] = tree.vector_math("ADD", weights[-1], high)
-    weights[-2] = tree.vector_math("SUBTRACT", weights[-2], high)
-    weights[0] = tree.vector_math("SUBTRACT", weights[0], low)
-    weights[1] = tree.vector_math("ADD", weights[1], low)
+    weights[-1] = tree.math("ADD", weights[-1], high)
+    weights[-2] = tree.math("SUBTRACT", weights[-2], high)
+    weights[0] = tree.math("SUBTRACT", weights[0], low)
+    weights[1] = tree.math("ADD", weights[1], low)
 
 
-def _limit(tree: _Tree, inputs, parameters: Sequence[Socket], clamped: Sequence[Socket]) -> Socket:
+def _limit(tree: _Tree, inputs, gaps: Sequence[Socket]) -> Socket:
     """The factor Limit to Cage puts on a point's deformation (1 when it is off), as core/ffd's
     UNTOUCHED (Falloff 0: 0 beyond ON_FACE of a face) and FALLOFF (fade(d / Falloff), d the
-    length of (stu − clamp(stu))·[S T U] in the cage's space)."""
-    gaps = [tree.math("SUBTRACT", value, held) for value, held in zip(parameters, clamped)]
+    length of (stu − clamp(stu))·[S T U] in the cage's space); `gaps` are stu − clamp(stu)."""
     gap = tree.scale(inputs[AXES[0]], gaps[0])
     for name, value in zip(AXES[1:], gaps[1:]):
         gap = tree.vector_math("MULTIPLY_ADD", inputs[name], value, gap)
     distance = tree.node("ShaderNodeVectorMath", operation="LENGTH")
     tree.feed(distance.inputs[0], gap)
-    x = tree.math("DIVIDE", distance.outputs["Value"], inputs[FALLOFF], clamp=True)
-    rest = tree.math("SUBTRACT", 1.0, x)
-    fade = tree.math("MULTIPLY", tree.math("MULTIPLY", rest, rest),
-                     tree.math("MULTIPLY_ADD", x, 2.0, 1.0))
+    # fade(x) = (1 − x)²(1 + 2x) = 1 + x²·(2x − 3), x = d / Falloff (its inverse is one value).
+    x = tree.math("MULTIPLY", distance.outputs["Value"], tree.math("DIVIDE", 1.0, inputs[FALLOFF]), clamp=True)
+    fade = tree.math("MULTIPLY_ADD", tree.math("MULTIPLY", x, x), tree.math("MULTIPLY_ADD", x, 2.0, -3.0), 1.0)
     farthest = tree.math("MAXIMUM", tree.math("ABSOLUTE", gaps[0]), tree.math("ABSOLUTE", gaps[1]))
     farthest = tree.math("MAXIMUM", farthest, tree.math("ABSOLUTE", gaps[2]))
     on_box = tree.math("SUBTRACT", 1.0, tree.math("GREATER_THAN", farthest, ffd.ON_FACE))
@@ -397,13 +404,32 @@ def _limit(tree: _Tree, inputs, parameters: Sequence[Socket], clamped: Sequence[
     return tree.switch("FLOAT", inputs[LIMIT], 1.0, within)
 
 
-def _axis_weights(tree: _Tree, basis_name: str, degrees: Sequence[int],
-                  parameters: Sequence[Socket]) -> list[list[Socket]]:
-    """Each axis' basis functions at its parameter, as vectors (w, w, w)."""
+def _displacements_in_object(tree: _Tree, cage: Socket, to_object: Socket) -> Socket:
+    """The cage with each point at rest + M·(position − rest), M the cage's space in the
+    object's (linear part): the rows' position − rest is then the displacement in the object's
+    space, taken there once per control point instead of once per deformed point. An untouched
+    point stays at rest exactly, so an untouched cage is still exactly the identity."""
+    rest = tree.node("GeometryNodeInputNamedAttribute", data_type="FLOAT_VECTOR")
+    rest.inputs["Name"].default_value = REST_ATTRIBUTE
+    position = tree.node("GeometryNodeInputPosition").outputs[0]
+    moved = tree.vector_math("SUBTRACT", position, rest.outputs["Attribute"])
+    turned = tree.transform("FunctionNodeTransformDirection", moved, to_object)
+    placed = tree.node("GeometryNodeSetPosition")
+    tree.feed(placed.inputs["Geometry"], cage)
+    tree.feed(placed.inputs["Position"], tree.vector_math("ADD", rest.outputs["Attribute"], turned))
+    return placed.outputs["Geometry"]
+
+
+def _axis_weights(tree: _Tree, basis_name: str, degrees: Sequence[int], parameters: Sequence[Socket],
+                  past: Sequence[Socket] | None = None) -> list[list[Socket]]:
+    """Each axis' basis functions at its parameter, as vectors (w, w, w); continued linearly by
+    `past` per axis (l·(s − clamp(s))) when given."""
     weights = []
-    for value, degree in zip(parameters, degrees):
-        node = tree.group(_weights_tree(basis_name, degree))
+    for axis, (value, degree) in enumerate(zip(parameters, degrees)):
+        node = tree.group(_weights_tree(basis_name, degree, continued=past is not None))
         tree.feed(node.inputs["Parameter"], value)
+        if "Past" in node.inputs:
+            tree.feed(node.inputs["Past"], past[axis])
         weights.append(list(_iter_weights(node, degree + 1)))
     return weights
 
@@ -526,24 +552,21 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
         degrees = (l, m, n)
         held_weights = _axis_weights(tree, basis_name, degrees, chosen)
         # Limit to Cage: the weights at the clamped parameters, continued past the faces.
-        continued = _axis_weights(tree, basis_name, degrees, clamped)
-        for degree, axis_weights, value, held in zip(degrees, continued, parameters, clamped):
-            if degree:
-                past = tree.math("MULTIPLY", tree.math("SUBTRACT", value, held), float(degree))
-                _extend(tree, axis_weights, past)
+        gaps = [tree.math("SUBTRACT", value, held) for value, held in zip(parameters, clamped)]
+        past = [tree.math("MULTIPLY", gap, float(max(degree, 1))) for gap, degree in zip(gaps, degrees)]
+        continued = _axis_weights(tree, basis_name, degrees, clamped, past)
         tree.next_column()
         factor = tree.math("MULTIPLY", inputs[STRENGTH], inputs[MASK])
-        limited = tree.math("MULTIPLY", factor, _limit(tree, inputs, parameters, clamped))
+        limited = tree.math("MULTIPLY", factor, _limit(tree, inputs, gaps))
         # Two branches, so that the plain one costs nothing for Limit to Cage: a Switch on a single
         # value evaluates only the geometry it passes on.
+        displaced = _displacements_in_object(tree, cage.outputs["Geometry"], to_object)
         moved = []
         for weights, scale in ((held_weights, factor), (continued, limited)):
-            total = _contraction(tree, cage.outputs["Geometry"], degrees, weights)
-            offset = tree.transform("FunctionNodeTransformDirection", tree.scale(total, scale),
-                                    to_object)
+            total = _contraction(tree, displaced, degrees, weights)
             move = tree.node("GeometryNodeSetPosition")
             tree.feed(move.inputs["Geometry"], inputs["Geometry"])
-            tree.feed(move.inputs["Offset"], offset)
+            tree.feed(move.inputs["Offset"], tree.scale(total, scale))
             moved.append(move.outputs["Geometry"])
         tree.next_column()
         deformed = tree.switch("GEOMETRY", inputs[LIMIT], *moved)

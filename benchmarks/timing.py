@@ -18,6 +18,22 @@ def median_seconds(function: Callable[[], object], repeat: int = 7) -> float:
     return statistics.median(samples)
 
 
+def medians_in_turn(
+    cases: dict[str, tuple[Callable[[], object], Callable[[], object]]], rounds: int = 7
+) -> dict[str, float]:
+    """Each case's median wall time, the cases taken in turn so that the machine's drift falls on
+    all alike: `cases` maps a name to (prepare, timed); every round calls each case's prepare()
+    untimed, then times its timed(). One warm-up round first."""
+    samples: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(1 + rounds):
+        for name, (prepare, timed) in cases.items():
+            prepare()
+            start = time.perf_counter()
+            timed()
+            samples[name].append(time.perf_counter() - start)
+    return {name: statistics.median(values[1:]) for name, values in samples.items()}
+
+
 def print_ratio(
     name: str, seconds: float, floor_name: str, floor_seconds: float, target: float | None = None
 ) -> None:
