@@ -6,7 +6,7 @@ This file only wires modules together: each module registers and unregisters its
 import importlib
 
 from . import (
-    anim_data, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, location_paths,
+    anim_data, ffd_geometry, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, location_paths,
     node_inputs, outcome, pipeline, pipeline_job, preset_library, retime, retime_ui, rotation_keys, sidebar,
 )
 from .core import (
@@ -22,7 +22,7 @@ if "_RELOAD_ORDER" in locals():
 _RELOAD_ORDER = (
     basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial,
     anim_data, outcome, sidebar, preset_library, rotation_keys, location_paths, interpolate, interpolate_ui,
-    retime, retime_ui, node_inputs, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap, pipeline_job, pipeline,
+    retime, retime_ui, node_inputs, ffd_geometry, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap, pipeline_job, pipeline,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
 _MODULES = (sidebar, preset_library, rotation_keys, interpolate, interpolate_ui, retime, retime_ui, ffd_operators,

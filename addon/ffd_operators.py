@@ -27,7 +27,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import ffd_nodes, ffd_rig, preset_library
+from . import ffd_geometry, ffd_nodes, ffd_rig, preset_library
 from .core import ffd, presets
 
 BASES = (
@@ -186,25 +186,28 @@ def _check_editable(obj: bpy.types.Object) -> None:
                       "edits are in the mesh")
 
 
-def _check_mesh_editable(obj: bpy.types.Object) -> None:
+def _check_data_editable(obj: bpy.types.Object) -> None:
     _check_editable(obj)
-    mesh = obj.data
-    if mesh.library is not None or mesh.override_library is not None:
-        raise Refusal(f"'{obj.name}' uses the mesh '{mesh.name}' from a library, which cannot be "
-                      "changed here: make it local first")
+    data = obj.data
+    if data.library is not None or data.override_library is not None:
+        raise Refusal(f"'{obj.name}' uses the {ffd_geometry.kind(obj)} data '{data.name}' from a library, which "
+                      "cannot be changed here: make it local first")
 
 
 def _positions(obj: bpy.types.Object) -> np.ndarray:
-    if obj.type != "MESH":
-        raise Refusal(f"'{obj.name}' is a {obj.type.lower().replace('_', ' ')}, not a mesh: the FFD "
-                      "deforms meshes only")
-    positions = ffd_rig.read_positions(obj.data)
+    """The points a cage is fitted around (ffd_geometry.points), refused when the FFD cannot
+    deform the object, it has none, or one is not finite."""
+    reason = ffd_geometry.problem(obj)
+    if reason is not None:
+        raise Refusal(reason)
+    positions = ffd_geometry.points(obj)
+    word, one = ("vertices", "vertex") if obj.type == "MESH" else ("points", "point")
     if not len(positions):
-        raise Refusal(f"'{obj.name}' has no vertices: there is nothing to fit a cage to")
+        raise Refusal(f"'{obj.name}' has no {word}: there is nothing to fit a cage to")
     bad = np.flatnonzero(~np.isfinite(positions).all(axis=1))
     if len(bad):
-        raise Refusal(f"'{obj.name}' has {len(bad)} vertices at non-finite positions (vertex "
-                      f"{bad[0]} is at {tuple(positions[bad[0]])}): fix them first")
+        raise Refusal(f"'{obj.name}' has {len(bad)} {word} at non-finite positions ({one} {bad[0]} is at "
+                      f"{tuple(positions[bad[0]])}): fix them first")
     return positions
 
 
@@ -483,10 +486,9 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         targets = [obj for obj in _selected(context, self.target) if not ffd_rig.targets_of_cage(obj)]
         if not targets:
             raise Refusal("Select a mesh object to add an FFD to")
-        meshes = [obj for obj in targets if obj.type == "MESH"]
+        meshes = [obj for obj in targets if ffd_geometry.problem(obj) is None]
         if not meshes:
-            raise Refusal(f"'{targets[0].name}' is a {targets[0].type.lower()}, not a mesh: "
-                          "the FFD deforms meshes only")
+            raise Refusal(ffd_geometry.problem(targets[0]))
         for obj in meshes:
             _check_editable(obj)
             if self.vertex_group and self.vertex_group not in obj.vertex_groups:
@@ -525,7 +527,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         label = ffd_rig.lattice_label(plans[0][1])
         skipped = len(targets) - len(meshes)
         if skipped:
-            notes.append(f"skipped {_plural(skipped, 'object')} that are not meshes")
+            notes.append(f"skipped {_plural(skipped, 'object')} the FFD cannot deform")
         points = int(np.prod([degree + 1 for degree in degrees]))
         if points > COSTLY_POINTS:
             notes.append(f"{points} control points evaluate slower than Blender's own Lattice")
@@ -759,8 +761,8 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
 
 def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Lattice,
                      points: np.ndarray) -> float:
-    """How far the refit moves the mesh's vertices (at most 100,000 of them, evenly picked)."""
-    positions = ffd_rig.read_positions(rig.obj.data)
+    """How far the refit moves the target's points (at most 100,000 of them, evenly picked)."""
+    positions = ffd_geometry.points(rig.obj)
     positions = positions[np.isfinite(positions).all(axis=1)]  # a vertex at NaN has no deviation
     positions = positions[:: max(1, len(positions) // 100_000)]
     before = ffd.deform(rig.lattice, old_points, positions)
@@ -769,12 +771,17 @@ def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Latt
 
 
 class _BakeOperator(_FFDOperator):
-    def baked(self, context: bpy.types.Context, allow_shape_keys: bool) -> list[tuple[ffd_rig.Rig, np.ndarray]]:
-        """Each rig with its mesh's positions as the FFD alone deforms them, all read before
-        anything is written."""
+    def baked(self, context: bpy.types.Context, shape_key: bool) -> list[tuple[ffd_rig.Rig, np.ndarray]]:
+        """Each rig with its target's points as the FFD alone deforms them, all read before
+        anything is written; for a new shape key (meshes only) or to apply."""
         work = rigs(context, self.target)
         for rig in work:
-            _check_mesh_editable(rig.obj)
+            _check_data_editable(rig.obj)
+            problem = ffd_geometry.apply_problem(rig.obj)
+            if problem is None and shape_key and rig.obj.type != "MESH":
+                problem = f"a {ffd_geometry.kind(rig.obj)} ('{rig.obj.name}') has no shape keys: use Apply instead"
+            if problem is not None:
+                raise Refusal(problem)
             if rig.cage is None:
                 raise Refusal(f"The FFD of '{rig.obj.name}' has no cage, so there is no deformation "
                               "to bake: use Remove instead")
@@ -783,41 +790,42 @@ class _BakeOperator(_FFDOperator):
                 if problem is not None:
                     raise Refusal(f"The FFD of '{rig.obj.name}' cannot be baked: {problem}")
             _positions(rig.obj)  # a vertex at NaN would be baked into a new key
-            if not allow_shape_keys and rig.obj.data.shape_keys is not None:
+            if not shape_key and getattr(rig.obj.data, "shape_keys", None) is not None:
                 raise Refusal(f"'{rig.obj.name}' has shape keys, which applying would flatten: use "
                               "Bake to Shape Key instead")
         results = []
         for rig in work:
             with ffd_rig.only_modifier(rig.obj, rig.modifier):
-                positions = ffd_rig.evaluated_positions(context, rig.obj)
-            if len(positions) != len(rig.obj.data.vertices):
-                raise Refusal(f"'{rig.obj.name}' evaluates to a different vertex count")
+                positions = ffd_geometry.evaluated_points(context, rig.obj)
+            if len(positions) != len(ffd_geometry.points(rig.obj)):
+                raise Refusal(f"'{rig.obj.name}' evaluates to a different number of points")
             results.append((rig, positions))
         return results
 
     @staticmethod
-    def own_mesh(rig: ffd_rig.Rig) -> str:
-        """Give the object its own copy of a mesh other objects share, as Blender's own Apply
+    def own_data(rig: ffd_rig.Rig) -> str:
+        """Give the object its own copy of data other objects share, as Blender's own Apply
         (single user) does, so the bake changes this object once and no other."""
-        mesh = rig.obj.data
-        if mesh.users <= 1:
+        data = rig.obj.data
+        if data.users <= 1:
             return ""
-        rig.obj.data = mesh.copy()
-        return f"; '{rig.obj.name}' now has its own copy of the shared mesh '{mesh.name}'"
+        rig.obj.data = data.copy()
+        return f"; '{rig.obj.name}' now has its own copy of the shared {ffd_geometry.kind(rig.obj)} '{data.name}'"
 
 
 class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
-    """Bake the FFD's deformation into the mesh, then remove the modifier and its cage"""
+    """Bake the FFD's deformation into the mesh (or Curves or point cloud), then remove the
+    modifier and its cage"""
 
     bl_idname = "keyrig.ffd_apply"
     bl_label = "Apply FFD"
 
     def run(self, context: bpy.types.Context) -> str:
-        results = self.baked(context, allow_shape_keys=False)
+        results = self.baked(context, shape_key=False)
         notes = ""
         for rig, positions in results:
-            notes += self.own_mesh(rig)
-            ffd_rig.write_positions(rig.obj.data, positions)
+            notes += self.own_data(rig)
+            ffd_geometry.write_points(rig.obj, positions)
             ffd_rig.remove_rig(rig)
         _keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
@@ -840,10 +848,10 @@ class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
     def run(self, context: bpy.types.Context) -> str:
         if not self.name.strip():
             raise Refusal("The shape key needs a name")
-        results = self.baked(context, allow_shape_keys=True)
+        results = self.baked(context, shape_key=True)
         notes = ""
         for rig, positions in results:
-            notes += self.own_mesh(rig)
+            notes += self.own_data(rig)
             if rig.obj.data.shape_keys is None:
                 rig.obj.shape_key_add(name="Basis", from_mix=False)
             key = rig.obj.shape_key_add(name=self.name, from_mix=False)

@@ -211,12 +211,6 @@ def control_points(rig: Rig) -> np.ndarray:
     return rig.lattice.rest_points() + (positions - rest)
 
 
-def evaluated_positions(context: bpy.types.Context, obj: bpy.types.Object) -> np.ndarray:
-    depsgraph = context.evaluated_depsgraph_get()
-    mesh = obj.evaluated_get(depsgraph).data
-    return read_positions(mesh)
-
-
 @contextmanager
 def only_modifier(obj: bpy.types.Object, modifier: bpy.types.Modifier) -> Iterator[None]:
     """Within the block the object evaluates with `modifier` alone, on its basis shape: every
@@ -227,7 +221,7 @@ def only_modifier(obj: bpy.types.Object, modifier: bpy.types.Modifier) -> Iterat
     try:
         for item in obj.modifiers:
             item.show_viewport = item == modifier
-        if obj.data.shape_keys is not None:
+        if getattr(obj.data, "shape_keys", None) is not None:
             obj.show_only_shape_key, obj.active_shape_key_index = True, 0
         yield
     finally:

@@ -16,22 +16,22 @@ def _unchanged(names: set[str]) -> None:
     assert all(not obj.modifiers for obj in bpy.data.objects)
 
 
-def test_a_non_mesh_object_is_refused(keyrig, scene, run) -> None:
+def test_an_object_without_points_is_refused(keyrig, scene, run) -> None:
     camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(camera)
     camera.select_set(True)
     result, message = run("ffd_add")
-    assert result == {"CANCELLED"} and "'Camera' is a camera, not a mesh" in message
+    assert result == {"CANCELLED"} and "'Camera' is a camera, which has no points to deform" in message
     _unchanged({"Camera"})
 
 
-def test_non_meshes_beside_a_mesh_are_skipped_and_counted(keyrig, scene, run) -> None:
+def test_objects_without_points_beside_a_mesh_are_skipped_and_counted(keyrig, scene, run) -> None:
     empty = bpy.data.objects.new("Empty", None)
     scene.collection.objects.link(empty)
     empty.select_set(True)
     mesh_object("Blob", cloud())
     result, message = run("ffd_add")
-    assert result == {"FINISHED"} and "skipped 1 object that are not meshes" in message
+    assert result == {"FINISHED"} and "skipped 1 object the FFD cannot deform" in message
     assert not empty.modifiers and modifier_of(bpy.data.objects["Blob"])
 
 

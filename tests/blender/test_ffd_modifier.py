@@ -107,18 +107,18 @@ def transform(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
     return points @ matrix[:3, :3].T + matrix[:3, 3]
 
 
-def reference(keyrig, obj, degrees, basis, cage_points, outside="CLAMP", falloff=0.0) -> np.ndarray:
-    """The core's float64 FFD of the object's vertices, in the cage's space as the modifier works:
-    the vertices taken there through both objects' world matrices, deformed, and taken back. The
-    control points are the core's rest cage plus each cage vertex's displacement from the rest
-    position KeyRig stored with it."""
+def reference(keyrig, obj, degrees, basis, cage_points, outside="CLAMP", falloff=0.0, points=None) -> np.ndarray:
+    """The core's float64 FFD of the object's vertices (or of `points`, in its space), in the
+    cage's space as the modifier works: taken there through both objects' world matrices,
+    deformed, and taken back. The control points are the core's rest cage plus each cage vertex's
+    displacement from the rest position KeyRig stored with it."""
     lattice = frame(keyrig, obj, degrees, basis)
     cage = cage_of(keyrig, obj)
     rest = vectors(cage.data.attributes["keyrig_rest"].data, "vector", len(cage.data.vertices))
-    points = lattice.rest_points() + (cage_points - rest)
+    control = lattice.rest_points() + (cage_points - rest)
     to_object = np.linalg.inv(np.array(obj.matrix_world)) @ np.array(cage.matrix_world)
-    in_cage = transform(np.linalg.inv(to_object), original(obj))
-    return transform(to_object, keyrig.core.ffd.deform(lattice, points, in_cage, outside, falloff))
+    in_cage = transform(np.linalg.inv(to_object), original(obj) if points is None else points)
+    return transform(to_object, keyrig.core.ffd.deform(lattice, control, in_cage, outside, falloff))
 
 
 def box_size(keyrig, obj, degrees, basis) -> float:
