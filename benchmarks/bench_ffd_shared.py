@@ -7,6 +7,10 @@ turn, so the machine's drift falls on both (a different deformation: only the co
 
 Falloff: one 1M-vertex mesh, a third of it outside the box, with the FFD's Outside at Falloff
 against the same FFD at Clamp, also in turn.
+
+Curves: 1M hair-curve points (100,000 curves of 10) under a 4³ FFD, against the same FFD on a
+1M-vertex mesh of the same points, and against the least a Geometry Nodes modifier that moves
+every point of those Curves costs (one Set Position by a scaled position), all in turn.
 """
 
 from __future__ import annotations
@@ -104,6 +108,52 @@ def _outside(keyrig) -> dict[str, float]:
                             for name, (modifiers, nudge) in cases.items()})
 
 
+def _bare_set_position() -> tuple[bpy.types.NodeTree, str]:
+    """A modifier group that only moves every point by Scale × its position: Blender's floor for
+    a modifier that moves all points. Returns the group and its Scale input's identifier."""
+    tree = bpy.data.node_groups.new("Bare Set Position", "GeometryNodeTree")
+    tree.is_modifier = True
+    tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+    scale = tree.interface.new_socket("Scale", in_out="INPUT", socket_type="NodeSocketFloat")
+    tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    inputs, outputs = tree.nodes.new("NodeGroupInput"), tree.nodes.new("NodeGroupOutput")
+    move = tree.nodes.new("GeometryNodeSetPosition")
+    scaled = tree.nodes.new("ShaderNodeVectorMath")
+    scaled.operation = "SCALE"
+    tree.links.new(tree.nodes.new("GeometryNodeInputPosition").outputs[0], scaled.inputs[0])
+    tree.links.new(inputs.outputs["Scale"], scaled.inputs["Scale"])
+    tree.links.new(inputs.outputs["Geometry"], move.inputs["Geometry"])
+    tree.links.new(scaled.outputs["Vector"], move.inputs["Offset"])
+    tree.links.new(move.outputs["Geometry"], outputs.inputs["Geometry"])
+    return tree, scale.identifier
+
+
+def _curves_and_mesh(keyrig) -> dict[str, float]:
+    points = np.random.default_rng(3).uniform(-0.5, 0.5, (1_000_000, 3)) * SIZE
+    curves = bpy.data.hair_curves.new("Hair")
+    curves.add_curves([10] * (len(points) // 10))
+    curves.attributes["position"].data.foreach_set("vector", points.astype(np.float32).ravel())
+    hair = bpy.data.objects.new("Hair", curves)
+    bpy.context.scene.collection.objects.link(hair)
+    mesh = _mesh_object("Mesh", points)
+    cases = {}
+    for obj in (hair, mesh):
+        assert bpy.ops.keyrig.ffd_add(target=obj.name, resolution=(4, 4, 4)) == {"FINISHED"}
+        modifier = keyrig.ffd_rig.find_modifier(obj)
+        cases[obj.type] = ([modifier], _cage_nudge(keyrig.ffd_rig.cage_of(modifier)))
+    bare = hair.modifiers.new("Bare", "NODES")
+    bare.node_group, identifier = _bare_set_position()
+
+    def nudge_bare() -> None:
+        keyrig.node_inputs.set_value(bare, identifier, keyrig.node_inputs.value(bare, identifier) + 1e-6)
+        hair.update_tag()
+
+    cases["BARE"] = ([bare], nudge_bare)
+    everything = [modifier for modifiers, _ in cases.values() for modifier in modifiers]
+    return medians_in_turn({name: _case(modifiers, [m for m in everything if m not in modifiers], nudge)
+                            for name, (modifiers, nudge) in cases.items()})
+
+
 def run() -> None:
     keyrig = installed_keyrig()
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -121,3 +171,10 @@ def run() -> None:
     times = _outside(keyrig)
     print_ratio("KeyRig FFD, Outside Clamp", times["CLAMP"], "Clamp", times["CLAMP"])
     print_ratio("KeyRig FFD, Outside Falloff", times["FALLOFF"], "Clamp", times["CLAMP"], target=1.2)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    print("Curves: 1,000,000 hair-curve points at 4^3 against a 1,000,000-vertex mesh, in turn, median of 7")
+    times = _curves_and_mesh(keyrig)
+    print_ratio("KeyRig FFD on a mesh", times["MESH"], "mesh", times["MESH"])
+    print_ratio("KeyRig FFD on Curves", times["CURVES"], "mesh", times["MESH"])
+    print_ratio("Blender: a bare Set Position on the Curves", times["BARE"], "mesh", times["MESH"])
+    print_ratio("KeyRig FFD on Curves", times["CURVES"], "bare", times["BARE"])
