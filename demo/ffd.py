@@ -1,5 +1,6 @@
 """The FFD demo: Suzanne under the notes' lattice of degrees (2, 3, 4) (3×4×5 = 60 control points),
-bent and twisted by moving the cage, beside an undeformed copy; rendered with Cycles on the CPU."""
+bent and twisted by moving the cage, beside an undeformed copy; rendered with Cycles on the CPU,
+denoised, on the demo's stage."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ from types import ModuleType
 
 import bpy
 import numpy as np
+
+import stage
 
 DEGREES = (2, 3, 4)
 
@@ -73,33 +76,15 @@ def build_ffd_scene(keyrig: ModuleType) -> bpy.types.Scene:
         # The cage deforms the subdivided surface: put the FFD after the subdivision.
         deformed.modifiers.move(1, 0)
         bend(keyrig, keyrig.ffd_rig.cage_of(keyrig.ffd_rig.find_modifier(deformed)))
-        camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-        scene.collection.objects.link(camera)
-        camera.location = (0.3, -8.5, 1.0)
-        camera.rotation_euler = (np.radians(83), 0.0, 0.0)
-        camera.data.lens = 40
-        scene.camera = camera
-        light = bpy.data.objects.new("Light", bpy.data.lights.new("Light", "SUN"))
-        light.data.energy = 5.0
-        light.rotation_euler = (np.radians(50), np.radians(10), np.radians(-30))
-        scene.collection.objects.link(light)
-        world = bpy.data.worlds.new("FFD")
-        world.color = (0.05, 0.05, 0.06)
-        scene.world = world
+        rest_clay, bent_clay = stage.material("Clay", (0.55, 0.56, 0.6)), stage.material("Bent", (0.8, 0.42, 0.16))
+        stage.give(original, rest_clay)
+        stage.give(deformed, bent_clay)
+        stage.set_stage(scene, (0.3, -9.0, 2.2), (78.0, 0.0, 0.0), lens=40.0, floor_height=-1.15)
     finally:
         bpy.context.window.scene = home
     return scene
 
 
 def render_ffd(scene: bpy.types.Scene, path: Path) -> Path:
-    """Cycles on the CPU, 480×270, 32 samples, denoising off (a second or two here)."""
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 32
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x, scene.render.resolution_y = 480, 270
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = "PNG"
-    scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True, scene=scene.name)
-    return path
+    """Cycles on the CPU, denoised (stage.render)."""
+    return stage.render(scene, path)

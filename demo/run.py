@@ -3,10 +3,13 @@
 Installs the KeyRig built from this checkout into a private Blender user folder, then writes:
 - ``basis-functions.png``: every basis family of the shared basis module;
 - ``demo.blend``: a bouncing ball per interpolator, side by side, and three retimed balls behind;
-  its scene "FFD" holds Suzanne bent by the notes' (2, 3, 4) Bernstein lattice;
+  its scene "FFD" holds Suzanne bent by the notes' (2, 3, 4) Bernstein lattice, and "FFD Character"
+  a character squashed by a bone through one shared cage;
 - ``interpolators.png``: each ball's height as Blender evaluates it;
 - ``retiming.png``: a ball converted from 24 to 30 fps and one slowed in with pins, in real time;
-- ``ffd.png``: the FFD scene rendered with Cycles on the CPU;
+- ``ffd.png``: the FFD scene rendered with Cycles on the CPU, denoised;
+- ``ffd-character.png``: the scene "FFD Character": five objects under one shared cage, squashed
+  by a bone (the squash is keyed over frames 1 to 24), beside a rest copy;
 - ``spatial-paths.png``: a figure eight through 8 uneven keys, per channel, uniform and centripetal
   3D paths, as Blender evaluates each (the three balls fly in front of the row in ``demo.blend``).
 """
@@ -32,6 +35,7 @@ def main(argv: list[str] | None = None) -> None:
 
     from basis_plot import plot_basis_functions
     from ffd import build_ffd_scene, render_ffd
+    from ffd_character import build_character_scene, render_character
     from interpolators import build_balls, plot_interpolators
     from retiming import build_retimed_balls, plot_retiming
     from spatial import build_flyers, plot_spatial_paths
@@ -44,6 +48,7 @@ def main(argv: list[str] | None = None) -> None:
     flyers = build_flyers(keyrig)
     bpy.context.scene.frame_end = 60
     ffd_scene = build_ffd_scene(keyrig)
+    character_scene = build_character_scene(keyrig)
     args.out.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.save_as_mainfile(filepath=str(args.out / "demo.blend"))
     print(args.out / "demo.blend")
@@ -51,6 +56,7 @@ def main(argv: list[str] | None = None) -> None:
     print(plot_retiming(keyrig, retimed, args.out / "retiming.png"))
     print(plot_spatial_paths(keyrig, flyers, args.out / "spatial-paths.png"))
     print(render_ffd(ffd_scene, args.out / "ffd.png"))
+    print(render_character(character_scene, args.out / "ffd-character.png"))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,39 @@
+"""The demo's FFD character scene, built as `make demo` builds it (without its render): one shared
+cage over the character's five objects, squashed by the bone at the keyed frame, at rest before."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "demo"))
+
+from ffd_character import SQUASH_FRAME, build_character_scene  # noqa: E402 (needs the path above)
+
+
+def heights(obj: bpy.types.Object) -> np.ndarray:
+    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    points = np.array([obj.matrix_world @ vertex.co for vertex in mesh.vertices])
+    return points[:, 2]
+
+
+def test_the_character_is_squashed_through_one_shared_cage_by_its_bone(keyrig, scene) -> None:
+    character = build_character_scene(keyrig)
+    bpy.context.window.scene = character
+    squashed = [obj for obj in character.objects if obj.name.startswith("Squashed")]
+    assert len(squashed) == 5
+    cages = {keyrig.ffd_rig.cage_of(keyrig.ffd_rig.find_modifier(obj)) for obj in squashed}
+    assert len(cages) == 1 and len(keyrig.ffd_rig.targets_of_cage(cages.pop())) == 5
+    rest = {obj.name.split(" ", 1)[1]: obj for obj in character.objects if obj.name.startswith("Rest")}
+    character.frame_set(1)
+    for obj in squashed:  # sorted: the subdivision after the FFD may number its vertices otherwise
+        twin = rest[obj.name.split(" ", 1)[1]]
+        np.testing.assert_allclose(np.sort(heights(obj)), np.sort(heights(twin)), rtol=0, atol=1e-4)
+    character.frame_set(SQUASH_FRAME)
+    hat = bpy.data.objects["Squashed Hat"]
+    assert heights(hat).max() < 0.8 * heights(rest["Hat"]).max()
+    body = bpy.data.objects["Squashed Body"]
+    assert heights(body).min() > -0.02  # the feet stay on the floor, within 2 cm (a Bernstein cage is global)
