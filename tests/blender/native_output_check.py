@@ -1,6 +1,8 @@
 """Run in a fresh interpreter by test_native_output.py: every interpolator's keys (a 3D path and
-quaternions flipped the short way among them) and a mesh under a moved FFD cage, saved, must evaluate identically once KeyRig is uninstalled and the file is
-opened again; a mesh whose moved cage lost its rest positions stays exactly as it is.
+quaternions flipped the short way among them), meshes under moved FFD cages (shared, custom boxes,
+Untouched and Falloff among them) and every other geometry type under one, saved, must evaluate
+identically once KeyRig is uninstalled and the file is opened again; a mesh whose moved cage lost
+its rest positions stays exactly as it is.
 
 Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
 """
@@ -13,6 +15,7 @@ import bpy
 import numpy as np
 
 from installed import user_repository
+from test_ffd_geometry import MAKERS, evaluated_points
 from test_ffd_modifier import cloud, evaluated, mesh_object, move_cage, original
 from test_interpolate import CASES, FRAMES, key_ball
 
@@ -82,6 +85,13 @@ def main(zip_path: str, blend_path: str) -> None:
     move_cage(bpy.context.active_object, seed=3)
     names += shared + ["Untouched"]
     meshes = {name: evaluated(bpy.data.objects[name]) for name in names}
+    # Every other geometry type this Blender has (Grease Pencil v3 from 4.3), under a moved cage.
+    others = {}
+    for kind, make in MAKERS.items():
+        obj = make()
+        assert bpy.ops.keyrig.ffd_add(resolution=(3, 3, 2)) == {"FINISHED"}, kind
+        move_cage(bpy.context.active_object, seed=4, scale=0.2)
+        others[obj.name] = evaluated_points(obj)
     mesh_object("Unusable Cage", cloud())
     assert bpy.ops.keyrig.ffd_add(resolution=(3, 3, 3)) == {"FINISHED"}
     cage = bpy.context.active_object
@@ -98,9 +108,13 @@ def main(zip_path: str, blend_path: str) -> None:
     for name, positions in meshes.items():
         again = evaluated(bpy.data.objects[name])
         assert (again == positions).all() and abs(again - cloud()).max() > 1e-3, name
+    for name, points in others.items():
+        again = evaluated_points(bpy.data.objects[name])
+        assert again.tobytes() == points.tobytes(), name
     unusable = bpy.data.objects["Unusable Cage"]
     assert (evaluated(unusable) == original(unusable)).all()
-    print(f"native output: {len(written)} F-curves and {len(meshes)} FFD meshes evaluate identically without KeyRig")
+    print(f"native output: {len(written)} F-curves, {len(meshes)} FFD meshes and {len(others)} other FFD "
+          "geometries evaluate identically without KeyRig")
 
 
 if __name__ == "__main__":

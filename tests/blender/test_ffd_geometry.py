@@ -2,8 +2,8 @@
 evaluated points against the core's float64 reference (the points as evaluated with the FFD off,
 deformed by the core), Apply where Blender allows it, and clear refusals elsewhere.
 
-The types are those this Blender offers: Grease Pencil v3 from 4.3 (this suite's 4.2 has the
-legacy kind, whose refusal is tested instead)."""
+The types are those this Blender offers: Grease Pencil v3 from 4.3 (4.2 has the legacy kind, whose
+refusal is tested instead)."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def make_grease_pencil() -> bpy.types.Object:
 
 
 MAKERS = {"CURVES": make_curves, "POINTCLOUD": make_point_cloud, "CURVE": make_curve, "FONT": make_text}
-if VERSION >= (4, 5):  # the Grease Pencil v3 data API; this suite's 4.2 has only the legacy kind
+if hasattr(bpy.types, "GreasePencilDrawing"):  # Grease Pencil v3 (4.3 and on); 4.2 has the legacy kind
     MAKERS["GREASEPENCIL"] = make_grease_pencil
 
 

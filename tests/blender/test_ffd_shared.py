@@ -497,3 +497,32 @@ def test_a_shared_cage_over_objects_of_two_scenes_is_refused(keyrig, scene, run)
     assert result == {"CANCELLED"}
     assert "'There' is not in the scene 'Scene'" in message
     assert snapshot() == before
+
+
+def test_a_shared_cage_over_a_linked_object_is_refused(keyrig, scene, run, tmp_path):
+    from test_ffd_bad_input import _linked_source
+
+    linked = _linked_source(tmp_path)
+    local = mesh_object("Local", cloud())
+    before = snapshot()
+    with bpy.context.temp_override(selected_objects=[local, linked], active_object=local):
+        result, message = run("ffd_add", shared=True)
+    assert result == {"CANCELLED"} and "'Source' is linked from" in message
+    assert snapshot() == before
+
+
+def test_a_deleted_target_leaves_the_others_on_the_cage(keyrig, scene, run):
+    objects = three_objects()
+    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
+    cage = cage_of(objects[0], keyrig)
+    name = cage.name
+    move_cage(cage, seed=17)
+    bpy.data.objects.remove(objects[0])
+    survivors = objects[1:]
+    assert {obj for obj, _ in keyrig.ffd_rig.targets_of_cage(cage)} == set(survivors)
+    for obj in survivors:
+        error = np.abs(world_evaluated(obj) - world_reference(keyrig, obj, (2, 2, 2), "BERNSTEIN")).max()
+        assert error <= 1e-5 * scale_of(keyrig, obj, (2, 2, 2))
+    result, message = run("ffd_remove", target=name)
+    assert result == {"FINISHED"} and "Part1" in message and "Part2" in message
+    assert name not in bpy.data.objects
