@@ -62,7 +62,8 @@ demo: build
 # The README's pictures are the demo's own output and the real Blender's screenshots, so they never
 # go stale; tools/small_png.py keeps each to tens of kilobytes.
 pictures: demo
-	$(PY) tools/small_png.py --width 1200 out/basis-functions.png out/interpolators.png out/retiming.png out/ffd.png out/ffd-character.png out/spatial-paths.png docs/images/
+	$(PY) tools/small_png.py --width 1200 out/basis-functions.png out/interpolators.png out/retiming.png out/spatial-paths.png docs/images/
+	$(PY) tools/small_png.py --width 1200 --photo out/ffd.png out/ffd-character.png docs/images/
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)
