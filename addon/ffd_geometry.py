@@ -36,19 +36,15 @@ def kind(obj: bpy.types.Object) -> str:
     return _NAMES.get(obj.type, obj.type.lower().replace("_", " "))
 
 
-def _version() -> str:
-    return ".".join(str(part) for part in bpy.app.version[:2])
-
-
 def problem(obj: bpy.types.Object) -> str | None:
     """Why the FFD cannot deform `obj` on this Blender, or None when it can."""
     if obj.type in DEFORMABLE:
         return None
     if obj.type == "GPENCIL":
         return (f"'{obj.name}' is a legacy Grease Pencil, which Geometry Nodes cannot deform in Blender "
-                f"{_version()} (Blender 4.3 and later convert it to the new Grease Pencil, which it can)")
+                f"{bpy.app.version_string} (Blender 4.3 and later convert it to the new Grease Pencil, which it can)")
     if obj.type == "SURFACE":
-        return f"'{obj.name}' is a surface, which Blender {_version()} cannot give a Geometry Nodes modifier"
+        return f"'{obj.name}' is a surface, which Blender {bpy.app.version_string} cannot give a Geometry Nodes modifier"
     return (f"'{obj.name}' is a {kind(obj)}, which has no points to deform: the FFD deforms meshes, "
             "curves, text, point clouds and Grease Pencil")
 

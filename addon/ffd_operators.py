@@ -430,8 +430,9 @@ def _plural(count: int, word: str) -> str:
 
 
 class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _ResolutionOperator, bpy.types.Operator):
-    """Add a live Bernstein lattice (free-form deformation) to the selected meshes: a cage of
-    control points and a Geometry Nodes modifier that works without KeyRig"""
+    """Add a live Bernstein lattice (free-form deformation) to the selected objects: a cage of
+    control points (one for all of them, or one each) and a Geometry Nodes modifier that works
+    without KeyRig"""
 
     bl_idname = "keyrig.ffd_add"
     bl_label = "Add FFD"
@@ -547,9 +548,9 @@ def draw_lattice_options(layout: bpy.types.UILayout, options) -> None:
     layout.prop(options, "basis")
     layout.prop(options, "fit")
     layout.prop(options, "orientation")
-    if options.fit == "CUSTOM":
-        for name in ("box_origin", "box_size", "box_rotation"):
-            layout.prop(options, name)
+    if options.fit == "CUSTOM":  # short labels: "Box Rotation X" does not fit a sidebar
+        for name, text in (("box_origin", "Origin"), ("box_size", "Size"), ("box_rotation", "Rotation")):
+            layout.prop(options, name, text=text)
     else:
         layout.prop(options, "padding")
     layout.prop(options, "outside")
@@ -715,8 +716,8 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
 
     def draw(self, context: bpy.types.Context) -> None:
         self.layout.use_property_split = True
-        for name in ("box_origin", "box_size", "box_rotation"):
-            self.layout.prop(self, name)
+        for name, text in (("box_origin", "Origin"), ("box_size", "Size"), ("box_rotation", "Rotation")):
+            self.layout.prop(self, name, text=text)
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         try:

@@ -35,8 +35,8 @@ _WRAP = 38
 
 
 CAGES = (
-    ("SHARED", "One Shared", "One cage around all the selected meshes"),
-    ("EACH", "One Each", "A cage of its own for each selected mesh"),
+    ("SHARED", "Shared", "One cage around all the selected objects"),
+    ("EACH", "Separate", "A cage of its own for each selected object"),
 )
 
 
@@ -94,7 +94,7 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig, active: bpy.types.Ob
     whole = active == rig.cage and len(targets) > 1
     box = layout.box()
     if whole:
-        box.label(text=f"{rig.cage.name}: {rig.label}, {len(targets)} objects", icon="MOD_LATTICE")
+        box.label(text=f"{rig.cage.name}: {rig.label}", icon="MOD_LATTICE")
     else:
         box.label(text=f"{rig.obj.name}: {rig.label}", icon="MOD_LATTICE")
         if len(targets) > 1:
@@ -121,12 +121,11 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig, active: bpy.types.Ob
     _button(row, KEYRIG_OT_ffd_remove, owner, text="Remove All" if whole else "Remove", icon="X")
     row = box.row(align=True)
     _button(row, KEYRIG_OT_ffd_apply, owner, text="Apply All" if whole else "Apply", icon="CHECKMARK")
-    _button(row, KEYRIG_OT_ffd_bake_shape_key, owner, text="Bake Shape Keys" if whole else "Bake Shape Key",
-            icon="SHAPEKEY_DATA")
+    _button(row, KEYRIG_OT_ffd_bake_shape_key, owner, text="Bake Keys" if whole else "Bake Key", icon="SHAPEKEY_DATA")
     # Dialogs, starting at the cage's own size and box; a shared cage changes for all its targets.
-    row = box.row(align=True)
-    _button(row, KEYRIG_OT_ffd_set_resolution, owner, text="Set Resolution…", icon="MOD_SUBSURF")
-    _button(row, KEYRIG_OT_ffd_set_box, owner, text="Set Box…", icon="CUBE")
+    column = box.column(align=True)
+    _button(column, KEYRIG_OT_ffd_set_resolution, owner, text="Set Resolution…", icon="MOD_SUBSURF")
+    _button(column, KEYRIG_OT_ffd_set_box, owner, text="Set Box…", icon="CUBE")
 
 
 def _draw_problems(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
@@ -181,7 +180,8 @@ def _draw_box(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     column.label(text="Box, in the cage's space", icon="CUBE")
     for label, text in (("Origin", "  ".join(f"{value:.4g}" for value in origin)),
                         ("Size", " × ".join(f"{value:.4g}" for value in size)),
-                        ("Rotation", "  ".join(f"{math.degrees(value):.4g}°" for value in rotation))):
+                        # Rounded, + 0.0: a rotation of −0 or 1e-15° reads 0.
+                        ("Rotation", "  ".join(f"{round(math.degrees(value), 4) + 0.0:.4g}°" for value in rotation))):
         split = column.split(factor=0.3, align=True)
         split.alignment = "RIGHT"
         split.label(text=label)

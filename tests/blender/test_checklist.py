@@ -871,18 +871,17 @@ def test_item_37_a_rotated_mirrored_object_deforms_as_the_reference_and_by_hand(
     offset = np.array([0.2, -0.1, 0.3])
     cage.data.vertices.foreach_set("co", (rest + offset).astype(np.float32).ravel())
     cage.data.update()
-    matrix = np.array(cage.matrix_local)
-    linear, translation = matrix[:3, :3], matrix[:3, 3]
+    linear = np.array(cage.matrix_local)[:3, :3]
     size = box_size(keyrig, obj, degrees, "BERNSTEIN")
-    # By hand: every control point went through one affine map, p → A (p + d) + b (A mirrors and
-    # turns); partition of unity and linear precision make every vertex x go to A (x + d) + b.
-    expected = (original(obj) + offset) @ linear.T + translation
+    # By hand: every control point moved by d in the cage's space, which the cage's matrix A (it
+    # mirrors and turns) takes to A·d in the object's; partition of unity moves every vertex, in
+    # the box or clamped to it, by A·d.
+    expected = original(obj) + offset @ linear.T
     np.testing.assert_allclose(evaluated(obj), expected, rtol=0, atol=1e-5 * size)
     moved = rest + np.random.default_rng(37).normal(0, 0.1, rest.shape)
     cage.data.vertices.foreach_set("co", moved.astype(np.float32).ravel())
     cage.data.update()
-    seen = original(cage) @ linear.T + translation
-    error = np.abs(evaluated(obj) - reference(keyrig, obj, degrees, "BERNSTEIN", seen)).max()
+    error = np.abs(evaluated(obj) - reference(keyrig, obj, degrees, "BERNSTEIN", original(cage))).max()
     assert error <= 1e-5 * size
 
 

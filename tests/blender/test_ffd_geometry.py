@@ -223,8 +223,8 @@ def test_a_surface_is_refused_with_the_reason(keyrig, scene, run):
     surface = bpy.context.active_object
     result, message = run("ffd_add")
     assert result == {"CANCELLED"}
-    version = ".".join(str(part) for part in VERSION)
-    assert f"'{surface.name}' is a surface, which Blender {version} cannot give a Geometry Nodes modifier" in message
+    assert (f"'{surface.name}' is a surface, which Blender {bpy.app.version_string} cannot give a Geometry Nodes "
+            "modifier") in message
     assert not surface.modifiers
 
 

@@ -281,7 +281,7 @@ def test_a_shared_cage_lists_its_targets_and_acts_on_all_or_one(keyrig, scene, r
     cage = cage_of(keyrig, objects[0])
     assert bpy.context.active_object == cage
     layout = draw_panel(keyrig)
-    assert f"{cage.name}: 3×3×3 Bernstein, 3 objects" in layout.calls["label"]
+    assert f"{cage.name}: 3×3×3 Bernstein" in layout.calls["label"]
     assert all(obj.name in layout.calls["label"] for obj in objects)
     buttons = [(idname, text, button.target) for idname, text, _, button in layout.calls["operator"]]
     for obj in objects:  # each target's own Apply and Remove
