@@ -14,7 +14,6 @@ import pytest
 from test_ffd_modifier import cloud, modifier_of, move_cage, reference
 from test_ffd_shared import cage_of
 
-VERSION = bpy.app.version[:2]
 
 
 def _positions(data) -> np.ndarray:
@@ -54,9 +53,11 @@ def make_point_cloud() -> bpy.types.Object:
         obj = _link(bpy.data.objects.new("Points", cloud_data))
     else:  # before 5.2 a point cloud can only be grown by an operator
         bpy.data.pointclouds.remove(cloud_data)
-        if VERSION < (4, 3):
-            bpy.context.preferences.experimental.use_new_point_cloud_type = True
-        add = bpy.ops.object.pointcloud_add if VERSION < (4, 5) else bpy.ops.object.pointcloud_random_add
+        experimental = bpy.context.preferences.experimental
+        if hasattr(experimental, "use_new_point_cloud_type"):  # the add operator's poll wants it
+            experimental.use_new_point_cloud_type = True
+        operators = dir(bpy.ops.object)
+        add = bpy.ops.object.pointcloud_random_add if "pointcloud_random_add" in operators else bpy.ops.object.pointcloud_add
         add()
         obj = bpy.context.active_object
         points = cloud(len(obj.data.points) - 14, seed=2)
@@ -160,11 +161,17 @@ def test_every_geometry_type_deforms_as_the_core_does(keyrig, scene, run, kind):
     assert np.abs(shown - before).max() > 1e-2 * size
 
 
-@pytest.mark.parametrize("kind", ["CURVES", "POINTCLOUD"])
-def test_apply_writes_the_deformed_points_into_curves_and_point_clouds(keyrig, scene, run, kind):
+def under_a_moved_cage(keyrig, run, kind: str, seed: int) -> bpy.types.Object:
+    """A new object of `kind` with a 3×3×3 FFD whose cage is moved."""
     obj = MAKERS[kind]()
     assert run("ffd_add", resolution=(3, 3, 3))[0] == {"FINISHED"}
-    move_cage(cage_of(obj, keyrig), seed=7)
+    move_cage(cage_of(obj, keyrig), seed=seed)
+    return obj
+
+
+@pytest.mark.parametrize("kind", ["CURVES", "POINTCLOUD"])
+def test_apply_writes_the_deformed_points_into_curves_and_point_clouds(keyrig, scene, run, kind):
+    obj = under_a_moved_cage(keyrig, run, kind, seed=7)
     shown = evaluated_points(obj)
     result, message = run("ffd_apply", target=obj.name)
     assert result == {"FINISHED"}, message
@@ -179,9 +186,7 @@ def _snapshot(obj: bpy.types.Object) -> tuple:
 
 @pytest.mark.parametrize("kind", [kind for kind in ("CURVE", "FONT", "GREASEPENCIL") if kind in MAKERS])
 def test_apply_refuses_types_blender_cannot_apply_to_and_changes_nothing(keyrig, scene, run, kind):
-    obj = MAKERS[kind]()
-    assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
-    move_cage(cage_of(obj, keyrig), seed=8)
+    obj = under_a_moved_cage(keyrig, run, kind, seed=8)
     before = _snapshot(obj)
     result, message = run("ffd_apply", target=obj.name)
     assert result == {"CANCELLED"} and "nothing was changed" in message
@@ -192,8 +197,7 @@ def test_apply_refuses_types_blender_cannot_apply_to_and_changes_nothing(keyrig,
 
 @pytest.mark.parametrize("kind", ["CURVES", "POINTCLOUD"])
 def test_bake_to_shape_key_refuses_types_without_shape_keys(keyrig, scene, run, kind):
-    obj = MAKERS[kind]()
-    assert run("ffd_add", resolution=(2, 2, 2))[0] == {"FINISHED"}
+    obj = under_a_moved_cage(keyrig, run, kind, seed=9)
     before = _snapshot(obj)
     result, message = run("ffd_bake_shape_key", target=obj.name)
     assert result == {"CANCELLED"} and "has no shape keys: use Apply instead" in message
