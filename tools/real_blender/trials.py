@@ -490,4 +490,91 @@ def ffd_trial(out: Path) -> Iterator[float]:
     capture(out / "ffd-trial.png")
 
 
-TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, presets_trial, ffd_trial)
+def three_suzannes(context: bpy.types.Context) -> None:
+    """Suzannes "Part0" to "Part2" side by side, all selected, "Part0" active."""
+    for index in range(3):
+        bpy.ops.mesh.primitive_monkey_add(location=(2.5 * (index - 1), 0.0, 0.0))
+        context.view_layer.objects.active.name = f"Part{index}"
+    for obj in context.view_layer.objects:
+        obj.select_set(True)
+    context.view_layer.objects.active = bpy.data.objects["Part0"]
+
+
+def shared_state() -> tuple:
+    """The KeyRig FFDs of the three Suzannes: for each, the name of its cage (or None)."""
+    from bl_ext.user_default.keyrig import ffd_rig
+
+    cages = []
+    for index in range(3):
+        modifier = ffd_rig.find_modifier(bpy.data.objects[f"Part{index}"])
+        cage = None if modifier is None else ffd_rig.cage_of(modifier)
+        cages.append(None if cage is None else cage.name)
+    return tuple(cages)
+
+
+def shared_cage_trial(out: Path) -> Iterator[float]:
+    """With three Suzannes selected, the panel's Add FFD makes one shared cage (its button says
+    shared=True); the cage's panel lists them, and one's own Remove button takes that one off the
+    cage alone; Set Box… runs through its dialog, which starts at the cage's box."""
+    editor = "VIEW_3D"
+    yield from open_shot(Shot("shared-cage-trial", editor, three_suzannes), maximized=False)
+    rest = shared_state()
+    found = yield from find_buttons(editor, "UI", lambda command: command.startswith("bpy.ops.keyrig.ffd_add("), 1)
+    ((command, place),) = found.items()
+    if "shared=True" not in command:
+        raise RuntimeError(f"with three meshes selected the panel's Add FFD button runs {command}")
+    yield from click(*place)
+    yield from settled(lambda: shared_state() != rest)
+    added = shared_state()
+    if len(set(added)) != 1 or None in added:
+        raise RuntimeError(f"the panel's Add FFD gave the Suzannes the cages {added}")
+    yield from undone_and_redone("Add FFD on one shared cage", shared_state, rest, added)
+    print(f"keyrig-gui: Add FFD from the panel put Part0-2 on one cage, '{added[0]}'; undone and redone")
+    capture(out / "shared-cage.png")
+    # The cage is active: its panel lists the three, each with its own Apply and Remove icons at
+    # the right of its row, Remove last, left of the sidebar's tabs (each about a header wide).
+    right = screen_box(region_of(editor, "UI"))[2]
+    found = yield from find_buttons(editor, "UI", lambda command: 'ffd_remove(target="Part1")' in command, 1,
+                                    x=right - 2 * header_pixels())
+    yield from click(*next(iter(found.values())))
+    yield from settled(lambda: shared_state() != added)
+    removed = shared_state()
+    if removed != (added[0], None, added[2]) or last_operator().bl_idname != "KEYRIG_OT_ffd_remove":
+        raise RuntimeError(f"Part1's Remove button ran {last_operator().bl_idname}, leaving the cages {removed}")
+    yield from undone_and_redone("Part1's own Remove", shared_state, added, removed)
+    print("keyrig-gui: Part1's own Remove button took it off the shared cage, the others kept it; undone and redone")
+    from bl_ext.user_default.keyrig import ffd_rig
+
+    def box() -> tuple:
+        rig = ffd_rig.Rig.of(bpy.data.objects["Part0"], ffd_rig.find_modifier(bpy.data.objects["Part0"]))
+        return tuple(round(value, 4) for value in rig.lattice.axes.ravel())
+
+    # Remove left Part1 active, as Apply and Remove do: the cage active again, as a click on it in
+    # the Outliner makes it.
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj.name == added[0])
+    bpy.context.view_layer.objects.active = bpy.data.objects[added[0]]
+    yield from redrawn(editor)
+    before = box()
+    found = yield from find_buttons(editor, "UI", lambda command: command.startswith("bpy.ops.keyrig.ffd_set_box("), 1)
+    x, y = next(iter(found.values()))
+    yield from click(x, y)
+    yield 0.5
+    capture(out / "set-box-dialog.png")
+    # The dialog opens with the mouse over its first field, Origin X; its Size X field is the
+    # fourth row: Ctrl+Wheel adds to it, as on any number field, then confirm.
+    xdotool("mousemove", x, y + 3 * header_pixels())
+    yield EVENTS
+    xdotool("keydown", "ctrl", "click", 4, "keyup", "ctrl")
+    yield EVENTS
+    yield from confirm_dialog(x, y)
+    yield from settled(lambda: box() != before)
+    after = box()
+    if after == before or last_operator().bl_idname != "KEYRIG_OT_ffd_set_box":
+        raise RuntimeError(f"the Set Box… dialog ran {last_operator().bl_idname}, the box {before} → {after}")
+    yield from undone_and_redone("Set Box…", box, before, after)
+    print(f"keyrig-gui: Set Box… opened at the cage's box and widened it ({before[0]} → {after[0]}); undone and redone")
+
+
+TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, presets_trial, ffd_trial,
+          shared_cage_trial)
