@@ -526,3 +526,18 @@ def test_a_deleted_target_leaves_the_others_on_the_cage(keyrig, scene, run):
     result, message = run("ffd_remove", target=name)
     assert result == {"FINISHED"} and "Part1" in message and "Part2" in message
     assert name not in bpy.data.objects
+
+
+def test_bake_on_a_shared_cage_keys_every_target_and_keeps_the_cage_if_asked(keyrig, scene, run):
+    objects = three_objects()
+    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
+    cage = cage_of(objects[0], keyrig)
+    move_cage(cage, seed=18)
+    shown = [evaluated(obj) for obj in objects]
+    result, message = run("ffd_bake_shape_key", target=cage.name, name="Squash", keep_modifier=True)
+    assert result == {"FINISHED"}, message
+    for obj, positions in zip(objects, shown):
+        key = obj.data.shape_keys.key_blocks["Squash"]
+        np.testing.assert_array_equal(vectors(key.points, "co", len(key.points)), positions)
+        assert key.value == 0.0 and modifier_of(obj)
+    assert len(keyrig.ffd_rig.targets_of_cage(cage)) == 3
