@@ -14,10 +14,17 @@ SIZE = (1280, 720)
 SAMPLES = 48
 
 
+def _use_nodes(data) -> None:
+    """Give a new material or world its node tree: from 5.0 it has one already, and `use_nodes`
+    is deprecated."""
+    if data.node_tree is None:
+        data.use_nodes = True
+
+
 def material(name: str, color: tuple[float, float, float], roughness: float = 0.45) -> bpy.types.Material:
     """A Principled BSDF material of one colour."""
     found = bpy.data.materials.new(name)
-    found.use_nodes = True
+    _use_nodes(found)
     shader = found.node_tree.nodes["Principled BSDF"]
     shader.inputs["Base Color"].default_value = (*color, 1.0)
     shader.inputs["Roughness"].default_value = roughness
@@ -67,7 +74,7 @@ def set_stage(scene: bpy.types.Scene, camera_location, camera_rotation, lens: fl
     _area(scene, "Fill", (6.0, -4.0, 3.0), (70.0, 0.0, 55.0), 250.0, 6.0)
     _area(scene, "Rim", (0.0, 6.0, 5.0), (-60.0, 0.0, 180.0), 300.0, 3.0)
     world = bpy.data.worlds.new(scene.name)
-    world.use_nodes = True
+    _use_nodes(world)
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.18, 0.19, 0.21, 1.0)
     world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.6
     scene.world = world
