@@ -75,6 +75,13 @@ def scale_of(keyrig, obj, degrees) -> float:
     return float(np.linalg.norm(lattice.axes, axis=1).max())
 
 
+def shared_rig(run, keyrig) -> tuple[list[bpy.types.Object], bpy.types.Object]:
+    """three_objects() on one shared 3×3×3 cage: (the objects, the cage)."""
+    objects = three_objects()
+    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
+    return objects, cage_of(objects[0], keyrig)
+
+
 @pytest.mark.parametrize("orientation", ["LOCAL", "WORLD"])
 def test_a_shared_cage_deforms_every_object_as_the_core_does_in_world_space(keyrig, scene, run, orientation):
     objects = three_objects()
@@ -157,9 +164,7 @@ def test_moving_the_cage_carries_the_box_and_moving_a_target_moves_it_through_th
 
 
 def test_removing_targets_keeps_the_cage_until_the_last_and_a_deleted_cage_is_the_identity(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     move_cage(cage, seed=10)
     result, message = run("ffd_remove", target=objects[0].name)
     assert result == {"FINISHED"} and "cage" not in message.split("'Part0'")[-1]
@@ -187,9 +192,7 @@ def test_the_last_target_takes_the_cage_with_it(keyrig, scene, run):
 
 
 def test_a_selected_shared_cage_stands_for_all_its_targets(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     rest = vectors(cage.data.vertices, "co", len(cage.data.vertices))
     move_cage(cage, seed=11)
     result, message = run("ffd_reset", target=cage.name)
@@ -213,9 +216,7 @@ def test_a_selected_shared_cage_stands_for_all_its_targets(keyrig, scene, run):
 
 
 def test_set_resolution_on_one_target_resizes_the_cage_for_every_target(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     move_cage(cage, seed=12)
     before = [world_evaluated(obj) for obj in objects]
     result, message = run("ffd_set_resolution", target=objects[0].name, resolution=(4, 3, 3))
@@ -227,9 +228,7 @@ def test_set_resolution_on_one_target_resizes_the_cage_for_every_target(keyrig, 
 
 
 def test_applying_one_target_keeps_the_others_on_the_cage(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     move_cage(cage, seed=13)
     shown = world_evaluated(objects[1])
     assert run("ffd_apply", target=objects[1].name)[0] == {"FINISHED"}
@@ -301,12 +300,6 @@ def check_playback(keyrig, objects, degrees, frames=(1, 6, 12, 18, 24)) -> list[
             assert error <= 1e-5 * scale_of(keyrig, obj, degrees), (frame_number, obj.name, error)
             shapes.append(shown)
     return shapes
-
-
-def shared_rig(run, keyrig) -> tuple[list[bpy.types.Object], bpy.types.Object]:
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    return objects, cage_of(objects[0], keyrig)
 
 
 def test_a_deformed_cage_parented_to_a_bone_carries_its_deformation_along(keyrig, scene, run):
@@ -512,9 +505,7 @@ def test_a_shared_cage_over_a_linked_object_is_refused(keyrig, scene, run, tmp_p
 
 
 def test_a_deleted_target_leaves_the_others_on_the_cage(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     name = cage.name
     move_cage(cage, seed=17)
     bpy.data.objects.remove(objects[0])
@@ -529,9 +520,7 @@ def test_a_deleted_target_leaves_the_others_on_the_cage(keyrig, scene, run):
 
 
 def test_bake_on_a_shared_cage_keys_every_target_and_keeps_the_cage_if_asked(keyrig, scene, run):
-    objects = three_objects()
-    assert run("ffd_add", resolution=(3, 3, 3), shared=True)[0] == {"FINISHED"}
-    cage = cage_of(objects[0], keyrig)
+    objects, cage = shared_rig(run, keyrig)
     move_cage(cage, seed=18)
     shown = [evaluated(obj) for obj in objects]
     result, message = run("ffd_bake_shape_key", target=cage.name, name="Squash", keep_modifier=True)
