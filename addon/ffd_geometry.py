@@ -49,19 +49,33 @@ def problem(obj: bpy.types.Object) -> str | None:
             "curves, text, point clouds and Grease Pencil")
 
 
-def _vectors(collection, attribute: str, count: int, width: int = 3) -> np.ndarray:
+def read_vectors(collection, attribute: str, count: int, width: int = 3) -> np.ndarray:
+    """`count` vectors of `width` floats from a collection's `attribute`, (count, width) float64,
+    in one ``foreach_get``."""
     values = np.empty(count * width, dtype=np.float32)
     if count:
         collection.foreach_get(attribute, values)
     return values.reshape(count, width).astype(np.float64)
 
 
-def _positions(data) -> np.ndarray:
-    """An attribute-based geometry's (mesh, Curves, point cloud, drawing) point positions."""
+def positions(data) -> np.ndarray:
+    """An attribute-based geometry's (mesh, Curves, point cloud, drawing) point positions, (N, 3)
+    float64, through the position attribute (the fast path: a mesh's ``vertices.foreach_get('co')``
+    costs ~60× more at a million vertices). A mesh without vertices has no position attribute."""
     attribute = data.attributes.get("position")
-    if attribute is None:  # a mesh without vertices has no position attribute
+    if attribute is None:
         return np.empty((0, 3))
-    return _vectors(attribute.data, "vector", len(attribute.data))
+    return read_vectors(attribute.data, "vector", len(attribute.data))
+
+
+def write_positions(data, points: np.ndarray) -> None:
+    """Write an attribute-based geometry's point positions, (N, 3), through its position
+    attribute, and tell Blender they changed."""
+    data.attributes["position"].data.foreach_set("vector", np.asarray(points, np.float32).ravel())
+    if isinstance(data, bpy.types.Mesh):
+        data.update()
+    else:
+        data.update_tag()
 
 
 def drawings(grease_pencil) -> list:
@@ -79,21 +93,21 @@ def points(obj: bpy.types.Object) -> np.ndarray:
     """The points a cage is fitted around, (N, 3) in the object's space (see the module's text)."""
     data = obj.data
     if obj.type in APPLICABLE:
-        return _positions(data)
+        return positions(data)
     if obj.type == "CURVE":
         parts = []
         for spline in data.splines:
             if spline.type == "BEZIER":
                 count = len(spline.bezier_points)
-                parts += [_vectors(spline.bezier_points, name, count)
+                parts += [read_vectors(spline.bezier_points, name, count)
                           for name in ("co", "handle_left", "handle_right")]
             else:
-                parts.append(_vectors(spline.points, "co", len(spline.points), 4)[:, :3])
+                parts.append(read_vectors(spline.points, "co", len(spline.points), 4)[:, :3])
         return np.concatenate(parts) if parts else np.empty((0, 3))
     if obj.type == "FONT":
         return np.array(obj.bound_box, dtype=np.float64) if data.body else np.empty((0, 3))
     if obj.type == "GREASEPENCIL":
-        parts = [_positions(drawing) for drawing in drawings(data)]
+        parts = [positions(drawing) for drawing in drawings(data)]
         return np.concatenate(parts) if parts else np.empty((0, 3))
     raise ValueError(f"obj must be one of the types the FFD deforms, got {obj.type}")
 
@@ -111,14 +125,4 @@ def apply_problem(obj: bpy.types.Object) -> str | None:
 
 def evaluated_points(context: bpy.types.Context, obj: bpy.types.Object) -> np.ndarray:
     """An applicable object's points as evaluated now."""
-    return _positions(obj.evaluated_get(context.evaluated_depsgraph_get()).data)
-
-
-def write_points(obj: bpy.types.Object, positions: np.ndarray) -> None:
-    """Write an applicable object's points, (N, 3), through its position attribute."""
-    data = obj.data
-    data.attributes["position"].data.foreach_set("vector", np.asarray(positions, np.float32).ravel())
-    if obj.type == "MESH":
-        data.update()
-    else:
-        data.update_tag()
+    return positions(obj.evaluated_get(context.evaluated_depsgraph_get()).data)

@@ -576,7 +576,7 @@ class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
             if cage.mode == "EDIT":
                 _reset_edit_mesh(cage)
             else:
-                ffd_rig.write_positions(cage.data, ffd_rig.cage_points(cage)[1])
+                ffd_geometry.write_positions(cage.data, ffd_rig.cage_points(cage)[1])
         return f"Reset {_plural(len(cages), 'cage')} to rest"
 
 
@@ -826,7 +826,7 @@ class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
         notes = ""
         for rig, positions in results:
             notes += self.own_data(rig)
-            ffd_geometry.write_points(rig.obj, positions)
+            ffd_geometry.write_positions(rig.obj.data, positions)
             ffd_rig.remove_rig(rig)
         _keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)

@@ -1,14 +1,13 @@
-"""An FFD rig in Blender's data: a mesh object, its "KeyRig FFD" modifier, and the cage.
+"""An FFD rig in Blender's data: a target object, its "KeyRig FFD" modifier, and the cage.
 
-The cage is a mesh object parented to the target with an identity transform, so its vertices are
-in the target's local space, the space the modifier works in. Its vertex (i·(m+1) + j)·(n+1) + k
-is control point P_ijk; the ``keyrig_rest`` attribute keeps each point's rest position, so an
-untouched cage has exactly zero displacement. The modifier's hidden frame inputs hold P0, S, T, U.
+A cage is a mesh object: a target's own, parented to it with an identity transform (so its space is
+the target's), or one shared by several targets, unparented; the modifier works in the cage's
+space. Its vertex (i·(m+1) + j)·(n+1) + k is control point P_ijk; the ``keyrig_rest`` attribute
+keeps each point's rest position, so an untouched cage has exactly zero displacement. The
+modifier's hidden frame inputs hold P0, S, T, U in the cage's space.
 
-This module only moves data: bulk reads and writes (``foreach_get``/``foreach_set`` on the
-position attribute), finding a rig again from an object, and the cage's construction. The maths is
-core/ffd's.
-"""
+This module only moves data: the cage's points in and out (through ffd_geometry's bulk reads and
+writes), finding a rig again from an object, and the cage's construction. The maths is core/ffd's."""
 
 from __future__ import annotations
 
@@ -20,7 +19,7 @@ import bpy
 import mathutils
 import numpy as np
 
-from . import ffd_groups, ffd_nodes, node_inputs
+from . import ffd_geometry, ffd_groups, ffd_nodes, node_inputs
 from .core import ffd
 
 MODIFIER_NAME = "KeyRig FFD"
@@ -166,42 +165,22 @@ def zero_scale(obj: bpy.types.Object) -> bool:
 # --- bulk data --------------------------------------------------------------------------------
 
 
-def read_vectors(collection, attribute: str, count: int) -> np.ndarray:
-    values = np.empty(count * 3, dtype=np.float32)
-    collection.foreach_get(attribute, values)
-    return values.reshape(count, 3).astype(np.float64)
-
-
-def read_positions(mesh: bpy.types.Mesh) -> np.ndarray:
-    """A mesh's vertex positions, (N, 3) float64, through the position attribute (the fast path:
-    ``vertices.foreach_get('co')`` costs ~60× more at a million vertices). A mesh without
-    vertices has no position attribute."""
-    if not len(mesh.vertices):
-        return np.empty((0, 3))
-    return read_vectors(mesh.attributes["position"].data, "vector", len(mesh.vertices))
-
-
 def shown_positions(obj: bpy.types.Object) -> np.ndarray:
     """A mesh object's vertex positions as the user sees them: in Edit Mode, the edit mesh's (its
     mesh data is out of date then, and has no position attribute)."""
     if obj.mode != "EDIT":
-        return read_positions(obj.data)
+        return ffd_geometry.positions(obj.data)
     import bmesh  # only here: Edit Mode data lives in a BMesh
 
     vertices = bmesh.from_edit_mesh(obj.data).verts
     return np.array([vertex.co for vertex in vertices], dtype=np.float64).reshape(len(vertices), 3)
 
 
-def write_positions(mesh: bpy.types.Mesh, positions: np.ndarray) -> None:
-    mesh.attributes["position"].data.foreach_set("vector", np.asarray(positions, np.float32).ravel())
-    mesh.update()
-
-
 def cage_points(cage: bpy.types.Object) -> tuple[np.ndarray, np.ndarray]:
     """The cage's (positions, rest positions) from its original mesh data."""
     mesh = cage.data
-    rest = read_vectors(mesh.attributes[ffd_nodes.REST_ATTRIBUTE].data, "vector", len(mesh.vertices))
-    return read_positions(mesh), rest
+    rest = ffd_geometry.read_vectors(mesh.attributes[ffd_nodes.REST_ATTRIBUTE].data, "vector", len(mesh.vertices))
+    return ffd_geometry.positions(mesh), rest
 
 
 def control_points(rig: Rig) -> np.ndarray:
@@ -256,7 +235,7 @@ def new_cage_mesh(name: str, lattice: ffd.Lattice, points: np.ndarray | None = N
     attribute = mesh.attributes.new(ffd_nodes.REST_ATTRIBUTE, "FLOAT_VECTOR", "POINT")
     attribute.data.foreach_set("vector", rest.ravel())
     moved = rest if points is None else np.asarray(points, dtype=np.float32)
-    write_positions(mesh, moved)
+    ffd_geometry.write_positions(mesh, moved)
     return mesh
 
 
@@ -283,7 +262,7 @@ def set_rest(mesh: bpy.types.Mesh, lattice: ffd.Lattice, points: np.ndarray) -> 
     """Give a cage mesh `lattice`'s rest points (``keyrig_rest``) and the control points `points`."""
     rest = np.asarray(lattice.rest_points(), dtype=np.float32)
     mesh.attributes[ffd_nodes.REST_ATTRIBUTE].data.foreach_set("vector", rest.ravel())
-    write_positions(mesh, points)
+    ffd_geometry.write_positions(mesh, points)
 
 
 def add_cage(context: bpy.types.Context, target: bpy.types.Object, lattice: ffd.Lattice) -> bpy.types.Object:

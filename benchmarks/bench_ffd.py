@@ -105,9 +105,9 @@ def _bake(keyrig, obj: bpy.types.Object, points: np.ndarray) -> None:
     modifier = keyrig.ffd_rig.find_modifier(obj)
     rig = keyrig.ffd_rig.Rig.of(obj, modifier)
     cage = rig.cage
-    moved = keyrig.ffd_rig.read_positions(cage.data)
+    moved = keyrig.ffd_geometry.positions(cage.data)
     moved += np.random.default_rng(1).normal(0, 0.05, moved.shape)
-    keyrig.ffd_rig.write_positions(cage.data, moved)
+    keyrig.ffd_geometry.write_positions(cage.data, moved)
     obj.shape_key_add(name="Basis")
 
     def keyrig_bake() -> None:

@@ -42,7 +42,7 @@ def bend(keyrig: ModuleType, cage: bpy.types.Object) -> None:
     """Move the cage: layers up the monkey's height (u) lean sideways and twist more the higher
     they are, and the middle layers swell: one smooth, global bend, as a Bernstein lattice gives."""
     l, m, n = DEGREES
-    points = keyrig.ffd_rig.read_positions(cage.data)
+    points = keyrig.ffd_geometry.positions(cage.data)
     centre = points.mean(axis=0)
     for i in range(l + 1):
         for j in range(m + 1):
@@ -54,7 +54,7 @@ def bend(keyrig: ModuleType, cage: bpy.types.Object) -> None:
                 angle = 0.7 * height
                 points[index, 0] = centre[0] + x * np.cos(angle) - y * np.sin(angle) + 0.9 * height**2
                 points[index, 1] = centre[1] + x * np.sin(angle) + y * np.cos(angle)
-    keyrig.ffd_rig.write_positions(cage.data, points)
+    keyrig.ffd_geometry.write_positions(cage.data, points)
 
 
 def build_ffd_scene(keyrig: ModuleType) -> bpy.types.Scene:
