@@ -553,7 +553,7 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
         held_weights = _axis_weights(tree, basis_name, degrees, chosen)
         # Limit to Cage: the weights at the clamped parameters, continued past the faces.
         gaps = [tree.math("SUBTRACT", value, held) for value, held in zip(parameters, clamped)]
-        past = [tree.math("MULTIPLY", gap, float(max(degree, 1))) for gap, degree in zip(gaps, degrees)]
+        past = [tree.math("MULTIPLY", gap, float(degree)) for gap, degree in zip(gaps, degrees)]
         continued = _axis_weights(tree, basis_name, degrees, clamped, past)
         tree.next_column()
         factor = tree.math("MULTIPLY", inputs[STRENGTH], inputs[MASK])
