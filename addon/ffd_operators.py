@@ -340,6 +340,17 @@ def _selected(context: bpy.types.Context, target: str) -> list[bpy.types.Object]
     return objects
 
 
+def new_targets(context: bpy.types.Context, target: str) -> tuple[list[bpy.types.Object], list[bpy.types.Object]]:
+    """(candidates, deformable) for Add FFD: the named or selected objects but cages (a selected
+    cage is there because its FFD was just added), and those of them the FFD can deform."""
+    objects = _selected(context, target)
+    deformable = [obj for obj in objects if ffd_geometry.problem(obj) is None]
+    if not deformable:
+        return objects, []
+    used = ffd_rig.cages()
+    return [obj for obj in objects if obj not in used], [obj for obj in deformable if obj not in used]
+
+
 def _keep_targets_active(context: bpy.types.Context, targets: list[bpy.types.Object]) -> None:
     """After an FFD's cage is removed: its targets selected and the last one active, so the
     Properties editor stays on the object worked on instead of jumping to the Scene tab."""
@@ -443,8 +454,8 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
     vertex_group: _vertex_group()
     shared: BoolProperty(
         name="Shared Cage", options={"SKIP_SAVE"},
-        description="One cage around all the selected meshes, in world space, each with its own FFD "
-        "modifier on it (from the panel or menu: on when several meshes are selected)")
+        description="One cage around all the selected objects, in world space, each with its own FFD "
+        "modifier on it (from the panel or menu: on when several are selected)")
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
@@ -456,7 +467,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         if not self.properties.is_property_set("shared"):
-            self.shared = len([obj for obj in _selected(context, self.target) if obj.type == "MESH"]) > 1
+            self.shared = len(new_targets(context, self.target)[1]) > 1
         return self.execute(context)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
@@ -483,11 +494,9 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
     def run(self, context: bpy.types.Context) -> str:
         degrees = _degrees(self.resolution)
         box = self.check_options()
-        # A cage is never a target: a selected cage is there because its FFD was just added.
-        targets = [obj for obj in _selected(context, self.target) if not ffd_rig.targets_of_cage(obj)]
+        targets, meshes = new_targets(context, self.target)
         if not targets:
             raise Refusal("Select a mesh object to add an FFD to")
-        meshes = [obj for obj in targets if ffd_geometry.problem(obj) is None]
         if not meshes:
             raise Refusal(ffd_geometry.problem(targets[0]))
         for obj in meshes:

@@ -73,6 +73,11 @@ def targets_of_cage(cage: bpy.types.Object) -> list[tuple[bpy.types.Object, bpy.
             if cage_of(modifier) == cage]
 
 
+def cages() -> set[bpy.types.Object]:
+    """Every object some KeyRig FFD uses as its cage."""
+    return {cage_of(modifier) for obj in bpy.data.objects for modifier in ffd_modifiers(obj)} - {None}
+
+
 def ffds_of(obj: bpy.types.Object, name: str = "") -> list[tuple[bpy.types.Object, bpy.types.Modifier]]:
     """The (object, modifier) pairs `obj` stands for: its own KeyRig FFD (find_modifier), or,
     when it has none, the FFDs it is the cage of."""

@@ -27,6 +27,7 @@ from .ffd_operators import (
     KEYRIG_OT_ffd_vertex_group,
     LatticeProperties,
     draw_lattice_options,
+    new_targets,
 )
 from .core import ffd
 
@@ -44,7 +45,7 @@ class KEYRIG_PG_ffd(LatticeProperties, bpy.types.PropertyGroup):
     """The FFD panel's options for new lattices."""
 
     cage: bpy.props.EnumProperty(name="Cage", items=CAGES, default="SHARED",
-                                 description="With several meshes selected: one cage for all, or one each")
+                                 description="With several objects selected: one cage for all, or one each")
 
 
 def active_rig(context: bpy.types.Context) -> ffd_rig.Rig | None:
@@ -200,8 +201,7 @@ def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, context: bpy.
     column = box.column()
     column.use_property_split = True
     draw_lattice_options(column, settings)
-    meshes = [obj for obj in context.selected_objects if obj.type == "MESH"]
-    several = len(meshes) > 1
+    several = len(new_targets(context, "")[1]) > 1
     if several:
         column.row().prop(settings, "cage", expand=True)
     button = box.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
