@@ -102,6 +102,20 @@ def _resolution(more: str = "") -> IntVectorProperty:
     )
 
 
+#: The box's properties, with the short labels a sidebar has room for ("Box Rotation X" has not).
+BOX_FIELDS = (("box_origin", "Origin"), ("box_size", "Size"), ("box_rotation", "Rotation"))
+
+
+def box_values(options) -> tuple:
+    """(box_origin, box_size, box_rotation) of an operator or settings, as plain tuples."""
+    return tuple(tuple(getattr(options, name)) for name, _ in BOX_FIELDS)
+
+
+def draw_box_fields(layout: bpy.types.UILayout, options) -> None:
+    for name, text in BOX_FIELDS:
+        layout.prop(options, name, text=text)
+
+
 def _box_origin(space: str) -> FloatVectorProperty:
     return FloatVectorProperty(name="Box Origin", size=3, subtype="TRANSLATION",
                                description=f"The box's lower corner P0, {space}")
@@ -293,14 +307,12 @@ def fit_shared(objects: list[bpy.types.Object], active: bpy.types.Object, degree
     cage object sits at the box's centre, turned as the box is, so moving, turning or scaling it
     does so about the box's centre."""
     space = np.array(active.matrix_world, dtype=np.float64) if orientation == "LOCAL" else np.eye(4)
-    world = np.concatenate([
-        positions @ matrix[:3, :3].T + matrix[:3, 3]
-        for positions, matrix in ((_vertices(obj), np.array(obj.matrix_world)) for obj in objects)
-    ])
+    vertices = [(_vertices(obj), np.array(obj.matrix_world)) for obj in objects]  # each target checked
     if box is not None:
         lattice = into(space, custom_box(box, degrees, basis))
         rotation = _rotation_of(lattice.axes.T)
     else:
+        world = np.concatenate([positions @ matrix[:3, :3].T + matrix[:3, 3] for positions, matrix in vertices])
         rotation = _rotation_of(space)
         names = ", ".join(f"'{obj.name}'" for obj in objects[:3]) + (", ..." if len(objects) > 3 else "")
         lattice = _fitted(world, degrees, basis, padding, rotation.T, names)
@@ -487,9 +499,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         if self.outside == "FALLOFF" and self.falloff == 0:
             raise Refusal("Falloff must be > 0 to fade the deformation out (Outside: Untouched leaves "
                           "points outside the cage alone)")
-        if self.fit != "CUSTOM":
-            return None
-        return tuple(tuple(getattr(self, name)) for name in ("box_origin", "box_size", "box_rotation"))
+        return box_values(self) if self.fit == "CUSTOM" else None
 
     def run(self, context: bpy.types.Context) -> str:
         degrees = _degrees(self.resolution)
@@ -557,9 +567,8 @@ def draw_lattice_options(layout: bpy.types.UILayout, options) -> None:
     layout.prop(options, "basis")
     layout.prop(options, "fit")
     layout.prop(options, "orientation")
-    if options.fit == "CUSTOM":  # short labels: "Box Rotation X" does not fit a sidebar
-        for name, text in (("box_origin", "Origin"), ("box_size", "Size"), ("box_rotation", "Rotation")):
-            layout.prop(options, name, text=text)
+    if options.fit == "CUSTOM":
+        draw_box_fields(layout, options)
     else:
         layout.prop(options, "padding")
     layout.prop(options, "outside")
@@ -725,8 +734,7 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
 
     def draw(self, context: bpy.types.Context) -> None:
         self.layout.use_property_split = True
-        for name, text in (("box_origin", "Origin"), ("box_size", "Size"), ("box_rotation", "Rotation")):
-            self.layout.prop(self, name, text=text)
+        draw_box_fields(self.layout, self)
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         try:
@@ -735,7 +743,7 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
             return self.execute(context)
         box = ffd.box_of(work[0].lattice)
         if box is not None:
-            for name, value in zip(("box_origin", "box_size", "box_rotation"), box):
+            for (name, _), value in zip(BOX_FIELDS, box):
                 if not self.properties.is_property_set(name):
                     setattr(self, name, value.tolist())
         return context.window_manager.invoke_props_dialog(
@@ -744,7 +752,7 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
 
     def run(self, context: bpy.types.Context) -> str:
         work = rigs(context, self.target, whole_cages=True)
-        box = tuple(tuple(getattr(self, name)) for name in ("box_origin", "box_size", "box_rotation"))
+        box = box_values(self)
         plans = {}
         for rig in work:
             _check_cage(rig)
@@ -785,6 +793,7 @@ class _BakeOperator(_FFDOperator):
         """Each rig with its target's points as the FFD alone deforms them, all read before
         anything is written; for a new shape key (meshes only) or to apply."""
         work = rigs(context, self.target)
+        counts = {}
         for rig in work:
             _check_data_editable(rig.obj)
             problem = ffd_geometry.apply_problem(rig.obj)
@@ -799,7 +808,7 @@ class _BakeOperator(_FFDOperator):
             for problem in (rig.tree_problem(), rig.points_problem(), rig.space_problem()):
                 if problem is not None:
                     raise Refusal(f"The FFD of '{rig.obj.name}' cannot be baked: {problem}")
-            _positions(rig.obj)  # a vertex at NaN would be baked into a new key
+            counts[rig.obj.name] = len(_positions(rig.obj))  # a vertex at NaN would be baked into a new key
             if not shape_key and getattr(rig.obj.data, "shape_keys", None) is not None:
                 raise Refusal(f"'{rig.obj.name}' has shape keys, which applying would flatten: use "
                               "Bake to Shape Key instead")
@@ -807,7 +816,7 @@ class _BakeOperator(_FFDOperator):
         for rig in work:
             with ffd_rig.only_modifier(rig.obj, rig.modifier):
                 positions = ffd_geometry.evaluated_points(context, rig.obj)
-            if len(positions) != len(ffd_geometry.points(rig.obj)):
+            if len(positions) != counts[rig.obj.name]:
                 raise Refusal(f"'{rig.obj.name}' evaluates to a different number of points")
             results.append((rig, positions))
         return results

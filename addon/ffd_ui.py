@@ -205,8 +205,7 @@ def _draw_new(layout: bpy.types.UILayout, settings: KEYRIG_PG_ffd, context: bpy.
     if several:
         column.row().prop(settings, "cage", expand=True)
     button = box.operator(KEYRIG_OT_ffd_add.bl_idname, icon="MOD_LATTICE")
-    for name in ("resolution", "basis", "fit", "orientation", "padding", "box_origin", "box_size", "box_rotation",
-                 "outside", "falloff"):
+    for name in LatticeProperties.__annotations__:  # every option the settings share with Add FFD
         setattr(button, name, getattr(settings, name))
     button.shared = several and settings.cage == "SHARED"
 
