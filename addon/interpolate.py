@@ -208,6 +208,11 @@ def draw_options(layout: bpy.types.UILayout, properties: InterpolationProperties
 _MOVES_KEY_VALUES = {"BSPLINE"}
 
 
+def mode_label(mode: str) -> str:
+    """A mode's name as the user sees it: "Spline" for CATMULL_ROM, and so on."""
+    return next(item[1] for item in MODES if item[0] == mode)
+
+
 def _unit_quaternions(singles: list) -> float | None:
     """Put the quaternion keys an approximating mode changed back on unit length: each such key's
     four values divided by their norm, its handles moving with it (the slopes stay).  ``singles``
@@ -399,7 +404,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
                 planned.append(index)
         summary = curves.skipped_text()
         if not planned and paths_alone:
-            label = next(item[1] for item in MODES if item[0] == self.mode)
+            label = mode_label(self.mode)
             message = f"{label}: " + "; ".join(notes + ([summary] if summary else []))
             self.report({"INFO"}, message)
             outcome.record(outcome.Outcome(self.bl_idname, message, skipped=curves.skipped_curves))
@@ -494,7 +499,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
     def _summary(self, count: int, changed: int, added: int, skipped: str, per_channel: bool = False) -> str:
         """E.g. "Spline: 12 keys on 3 F-curves; skipped 1 locked F-curve" ("3 other F-curves, per
         channel" when location groups took their 3D path)."""
-        label = next(item[1] for item in MODES if item[0] == self.mode)
+        label = mode_label(self.mode)
         curves = f"{'other ' if per_channel else ''}F-curve{'s' if count != 1 else ''}" + (
             ", per channel" if per_channel else "")
         if self.mode == "STEPPED" and self.step == "EVERY":

@@ -13,7 +13,9 @@ import numpy as np
 
 from . import anim_data, preset_library, rotation_keys, sidebar
 from .core import basis, joins
-from .interpolate import MODES, OPTION_NAMES, PRESETS, InterpolationProperties, KEYRIG_OT_interpolate, draw_options
+from .interpolate import (
+    MODES, OPTION_NAMES, PRESETS, InterpolationProperties, KEYRIG_OT_interpolate, draw_options, mode_label,
+)
 
 # Modes whose options get a sub-panel, in button order.
 _OPTION_PANELS = ("CATMULL_ROM", "NATURAL", "STEPPED", "EASE", "TANGENT", "TCB")
@@ -198,7 +200,7 @@ def _panel_classes() -> tuple[type, ...]:
                     {"bl_space_type": space, "bl_parent_id": root.__name__})
         classes.append(main)
         for mode in _OPTION_PANELS:
-            label = next(item[1] for item in MODES if item[0] == mode)
+            label = mode_label(mode)
             classes.append(type(
                 f"KEYRIG_PT_{editor}_{mode.lower()}_options", (_OptionsPanel, bpy.types.Panel),
                 {"bl_space_type": space, "bl_parent_id": main.__name__, "bl_label": f"{label} Options", "mode": mode},
