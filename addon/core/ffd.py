@@ -40,7 +40,7 @@ from numbers import Integral, Real
 import numpy as np
 import numpy.typing as npt
 
-from . import basis, checks
+from . import arrays, basis, checks
 
 Array = npt.NDArray[np.float64]
 
@@ -78,27 +78,8 @@ _M_BSPLINE = np.array(basis.to_float(basis.M_BSPLINE))
 # --- boundary validation ----------------------------------------------------------------------
 
 
-def _array(value: npt.ArrayLike, name: str, shape: tuple[int | None, ...]) -> Array:
-    """A float64 array of the given shape (None: any length), every entry finite."""
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
-    if shape[0] is None and array.shape == (0,):
-        array = array.reshape((0,) + shape[1:])
-    if array.ndim != len(shape) or any(
-        want is not None and got != want for got, want in zip(array.shape, shape)
-    ):
-        wanted = str(tuple("N" if size is None else size for size in shape)).replace("'", "")
-        raise ValueError(f"{name} must have shape {wanted}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        bad = np.argwhere(~np.isfinite(array))[0]
-        raise ValueError(f"{name} must be finite: {name}{bad.tolist()} is {array[tuple(bad)]}")
-    return array
-
-
 def _points(points: npt.ArrayLike) -> Array:
-    return _array(points, "points", (None, 3))
+    return arrays.array(points, "points", (None, 3))
 
 
 def _lattice(value: object) -> Lattice:
@@ -151,8 +132,8 @@ class Lattice:
     _dual: Array = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        origin = _array(self.origin, "origin", (3,)).copy()
-        axes = _array(self.axes, "axes", (3, 3)).copy()
+        origin = arrays.array(self.origin, "origin", (3,)).copy()
+        axes = arrays.array(self.axes, "axes", (3, 3)).copy()
         s_axis, t_axis, u_axis = axes
         cofactors = np.array(
             [np.cross(t_axis, u_axis), np.cross(u_axis, s_axis), np.cross(s_axis, t_axis)]
@@ -223,7 +204,7 @@ def fit_lattice(
     if orientation is None:
         frame = np.eye(3)
     else:
-        frame = _array(orientation, "orientation", (3, 3))
+        frame = arrays.array(orientation, "orientation", (3, 3))
         if not np.allclose(frame @ frame.T, np.eye(3), rtol=0, atol=_ORTHONORMAL):
             raise ValueError(f"orientation rows must be orthonormal, got {frame.tolist()}")
     margin = _real(padding, "padding", 0.0, inclusive=True)
@@ -242,7 +223,7 @@ def euler_matrix(rotation: npt.ArrayLike) -> Array:
     """The rotation matrix of Euler angles (x, y, z) in radians in Blender's 'XYZ' order: about X
     first, then Y, then Z, R = Rz·Ry·Rx acting on column vectors (mathutils'
     Euler(rotation, 'XYZ').to_matrix())."""
-    x, y, z = _array(rotation, "box_rotation", (3,))
+    x, y, z = arrays.array(rotation, "box_rotation", (3,))
     cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
     rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
@@ -261,8 +242,8 @@ def box_lattice(
     `box_size` its edge lengths (each > 0) along its own axes, and `box_rotation` Euler angles
     (x, y, z) in radians, Blender's 'XYZ' order (euler_matrix), turning the box about P0. The
     axes are the rotation's columns scaled by the sizes: S = size_x·R[:, 0], and so on."""
-    origin = _array(box_origin, "box_origin", (3,))
-    size = _array(box_size, "box_size", (3,))
+    origin = arrays.array(box_origin, "box_origin", (3,))
+    size = arrays.array(box_size, "box_size", (3,))
     if not np.all(size > 0):
         raise ValueError(f"box_size must be > 0 on every axis, got {size.tolist()}")
     rotation = euler_matrix(box_rotation)
@@ -308,7 +289,7 @@ def basis_functions(basis: str, degree: int, s: npt.ArrayLike) -> Array:
     and clamp s there."""
     name = checks.choice(basis, "basis", BASES)
     l = _integer(degree, "degree", 0, MAX_DEGREE)
-    return _weights(name, l, _array(s, "s", (None,))).T
+    return _weights(name, l, arrays.array(s, "s", (None,))).T
 
 
 def _weights(basis_name: str, degree: int, s: Array) -> Array:
@@ -459,7 +440,7 @@ def deform(
 
 def _grid(lattice: Lattice, control_points: npt.ArrayLike) -> Array:
     """The displacements P_ijk − rest_ijk as an (l+1, m+1, n+1, 3) grid."""
-    cage = _array(control_points, "control_points", (math.prod(lattice.shape), 3))
+    cage = arrays.array(control_points, "control_points", (math.prod(lattice.shape), 3))
     return (cage - lattice.rest_points()).reshape(*lattice.shape, 3)
 
 
