@@ -6,11 +6,12 @@ This file only wires modules together: each module registers and unregisters its
 import importlib
 
 from . import (
-    anim_data, ffd_geometry, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap, location_paths,
-    node_inputs, outcome, pipeline, pipeline_job, preset_library, retime, retime_ui, rotation_keys, sidebar,
+    anim_data, ffd_geometry, ffd_groups, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap,
+    location_paths, node_builder, node_inputs, outcome, pipeline, pipeline_job, preset_library, retime, retime_ui,
+    rotation_keys, sidebar, wire_nodes, wire_rig,
 )
 from .core import (
-    basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, spatial, timing,
+    arrays, basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, spatial, timing, wire,
 )
 
 if "_RELOAD_ORDER" in locals():
@@ -20,9 +21,10 @@ if "_RELOAD_ORDER" in locals():
         importlib.reload(_module)
 
 _RELOAD_ORDER = (
-    basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial,
+    arrays, basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial, wire,
     anim_data, outcome, sidebar, preset_library, rotation_keys, location_paths, interpolate, interpolate_ui,
-    retime, retime_ui, node_inputs, ffd_geometry, ffd_nodes, ffd_rig, ffd_operators, ffd_ui, keymap, pipeline_job, pipeline,
+    retime, retime_ui, node_inputs, ffd_groups, node_builder, ffd_geometry, ffd_nodes, ffd_rig, ffd_operators, ffd_ui,
+    wire_nodes, wire_rig, keymap, pipeline_job, pipeline,
 )
 # Registered in this order (panels after their parents), unregistered in reverse.
 _MODULES = (sidebar, preset_library, rotation_keys, interpolate, interpolate_ui, retime, retime_ui, ffd_operators,

@@ -48,7 +48,8 @@ from math import comb
 import bpy
 
 from .core import ffd
-from .ffd_groups import TAG, cached
+from .ffd_groups import cached
+from .node_builder import Socket, Tree
 
 #: The cage's attribute holding each control point's rest position.
 REST_ATTRIBUTE = "keyrig_rest"
@@ -63,100 +64,6 @@ LIMIT = "Limit to Cage"
 FALLOFF = "Falloff"
 ORIGIN = "Origin"
 AXES = ("Axis S", "Axis T", "Axis U")
-
-Socket = bpy.types.NodeSocket
-
-
-class _Tree:
-    """Builds one node tree: nodes laid out left to right by column, links, and math shortcuts
-    that take sockets or plain numbers."""
-
-    def __init__(self, name: str, tag: dict) -> None:
-        self.tree = bpy.data.node_groups.new(name, "GeometryNodeTree")
-        self.tree[TAG] = tag
-        self._column = 0
-        self._row = 0
-        self.inputs = self.node("NodeGroupInput")
-        self.outputs = None
-
-    def socket(self, name: str, kind: str, direction: str = "INPUT", **settings):
-        item = self.tree.interface.new_socket(name, in_out=direction, socket_type=kind)
-        for attribute, value in settings.items():
-            setattr(item, attribute, value)
-        return item
-
-    def output_node(self) -> bpy.types.Node:
-        self.outputs = self.node("NodeGroupOutput")
-        return self.outputs
-
-    def node(self, idname: str, **properties) -> bpy.types.Node:
-        node = self.tree.nodes.new(idname)
-        for attribute, value in properties.items():
-            setattr(node, attribute, value)
-        node.location = (self._column * 220.0, -self._row * 180.0)
-        self._row += 1
-        return node
-
-    def next_column(self) -> None:
-        self._column += 1
-        self._row = 0
-
-    def feed(self, target: Socket, value: Socket | float | Sequence[float]) -> None:
-        if isinstance(value, bpy.types.NodeSocket):
-            self.tree.links.new(value, target)
-        else:
-            target.default_value = value
-
-    def math(self, operation: str, *values, clamp: bool = False) -> Socket:
-        node = self.node("ShaderNodeMath", operation=operation, use_clamp=clamp)
-        for target, value in zip(node.inputs, values):
-            self.feed(target, value)
-        return node.outputs[0]
-
-    def vector_math(self, operation: str, *values) -> Socket:
-        node = self.node("ShaderNodeVectorMath", operation=operation)
-        vectors = [socket for socket in node.inputs if socket.type == "VECTOR"]
-        for target, value in zip(vectors, values):
-            self.feed(target, value)
-        return node.outputs["Vector"]
-
-    def scale(self, vector: Socket, factor: Socket | float) -> Socket:
-        node = self.node("ShaderNodeVectorMath", operation="SCALE")
-        self.feed(node.inputs[0], vector)
-        self.feed(node.inputs["Scale"], factor)
-        return node.outputs["Vector"]
-
-    def dot(self, a: Socket, b: Socket) -> Socket:
-        node = self.node("ShaderNodeVectorMath", operation="DOT_PRODUCT")
-        self.feed(node.inputs[0], a)
-        self.feed(node.inputs[1], b)
-        return node.outputs["Value"]
-
-    def weighted_sum(self, weights: Sequence[Socket], values: Sequence[Socket]) -> Socket:
-        """Σ W_c·V_c for vector weights (w, w, w): one multiply and then multiply-adds."""
-        total = self.vector_math("MULTIPLY", weights[0], values[0])
-        for weight, value in zip(weights[1:], values[1:]):
-            total = self.vector_math("MULTIPLY_ADD", weight, value, total)
-        return total
-
-    def group(self, tree: bpy.types.NodeTree) -> bpy.types.Node:
-        return self.node("GeometryNodeGroup", node_tree=tree)
-
-    def transform(self, idname: str, vector: Socket, matrix: Socket) -> Socket:
-        """A vector through a matrix: Transform Point, or Transform Direction (no translation)."""
-        node = self.node(idname)
-        self.feed(node.inputs[0], vector)
-        self.feed(node.inputs["Transform"], matrix)
-        return node.outputs[0]
-
-    def switch(self, kind: str, condition: Socket, false: Socket | float,
-               true: Socket | float) -> Socket:
-        node = self.node("GeometryNodeSwitch", input_type=kind)
-        self.feed(node.inputs["Switch"], condition)
-        self.feed(node.inputs["False"], false)
-        self.feed(node.inputs["True"], true)
-        return node.outputs[0]
-
 
 # --- the per-axis weights ---------------------------------------------------------------------
 
@@ -173,7 +80,7 @@ def _weights_tree(basis_name: str, degree: int, continued: bool = False) -> bpy.
 
     def build(tag: dict) -> bpy.types.NodeTree:
         label = basis_name.title().replace("Bspline", "B-spline")
-        tree = _Tree(f"KeyRig FFD {label} {'Continued ' if continued else ''}Weights {degree}", tag)
+        tree = Tree(f"KeyRig FFD {label} {'Continued ' if continued else ''}Weights {degree}", tag)
         tree.socket("Parameter", "NodeSocketFloat")
         if continued:
             tree.socket("Past", "NodeSocketFloat")
@@ -204,7 +111,7 @@ def _weights_tree(basis_name: str, degree: int, continued: bool = False) -> bpy.
     return cached(dict(tag, continued=True) if continued else tag, build)
 
 
-def _powers(tree: _Tree, value: Socket, degree: int) -> list[Socket | float]:
+def _powers(tree: Tree, value: Socket, degree: int) -> list[Socket | float]:
     """[1, x, x², ..., x^degree] by repeated multiplication (BLENDER-FACTS: faster than Power,
     and exact at 0)."""
     powers: list[Socket | float] = [1.0]
@@ -213,7 +120,7 @@ def _powers(tree: _Tree, value: Socket, degree: int) -> list[Socket | float]:
     return powers
 
 
-def _bernstein_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket | float]:
+def _bernstein_weights(tree: Tree, s: Socket, degree: int) -> list[Socket | float]:
     """b_i(s) = C(l, i)·s^i·(1 − s)^(l − i): products of non-negative factors inside the box, so
     no cancellation (the power basis is never formed)."""
     if degree == 0:
@@ -234,7 +141,7 @@ def _bernstein_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket | flo
     return weights
 
 
-def _linear_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
+def _linear_weights(tree: Tree, s: Socket, degree: int) -> list[Socket]:
     """Hats max(0, 1 − |l·s − i|) over the evenly spaced points."""
     x = tree.math("MULTIPLY", s, float(degree))
     weights = []
@@ -244,7 +151,7 @@ def _linear_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
     return weights
 
 
-def _bspline_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
+def _bspline_weights(tree: Tree, s: Socket, degree: int) -> list[Socket]:
     """Uniform cubic B-spline with the phantom ends of core/ffd: point e (−1..l+1) weighs
     N(l·s − e), N the centred cubic kernel ((2 − a)₊³ − 4(1 − a)₊³)/6, a = |x|, and the phantoms
     P_−1 = 2P_0 − P_1, P_l+1 = 2P_l − P_l−1 fold back onto the end points."""
@@ -271,7 +178,7 @@ def _bspline_weights(tree: _Tree, s: Socket, degree: int) -> list[Socket]:
 # --- the contractions -------------------------------------------------------------------------
 
 
-def _weight_sockets(tree: _Tree, prefix: str, count: int) -> None:
+def _weight_sockets(tree: Tree, prefix: str, count: int) -> None:
     for index in range(count):
         tree.socket(f"{prefix}{index}", "NodeSocketVector")
 
@@ -280,7 +187,7 @@ def _sum_tree(count: int) -> bpy.types.NodeTree:
     """Σ_c W_c·V_c over `count` vector pairs."""
 
     def build(tag: dict) -> bpy.types.NodeTree:
-        tree = _Tree(f"KeyRig FFD Sum {count}", tag)
+        tree = Tree(f"KeyRig FFD Sum {count}", tag)
         _weight_sockets(tree, "W", count)
         _weight_sockets(tree, "V", count)
         tree.socket("Sum", "NodeSocketVector", "OUTPUT")
@@ -302,7 +209,7 @@ def _row_tree(points: int) -> bpy.types.NodeTree:
     d(index) is the cage's position − rest at that vertex: a single value, as the index is."""
 
     def build(tag: dict) -> bpy.types.NodeTree:
-        tree = _Tree(f"KeyRig FFD Row {points}", tag)
+        tree = Tree(f"KeyRig FFD Row {points}", tag)
         tree.socket(CAGE, "NodeSocketGeometry")
         tree.socket("First", "NodeSocketInt")
         tree.socket("Stride", "NodeSocketInt")
@@ -340,7 +247,7 @@ def _layer_tree(points_s: int, points_t: int) -> bpy.types.NodeTree:
     """Σ_j T_j·row_j for one layer k: row_j starts at First + j·Step and strides by Stride."""
 
     def build(tag: dict) -> bpy.types.NodeTree:
-        tree = _Tree(f"KeyRig FFD Layer {points_s}×{points_t}", tag)
+        tree = Tree(f"KeyRig FFD Layer {points_s}×{points_t}", tag)
         tree.socket(CAGE, "NodeSocketGeometry")
         tree.socket("First", "NodeSocketInt")
         tree.socket("Step", "NodeSocketInt")
@@ -373,7 +280,7 @@ def _layer_tree(points_s: int, points_t: int) -> bpy.types.NodeTree:
 # --- outside the box --------------------------------------------------------------------------
 
 
-def _extend(tree: _Tree, weights: list[Socket], past: Socket) -> None:
+def _extend(tree: Tree, weights: list[Socket], past: Socket) -> None:
     """core/ffd._extend: continue one axis' scalar weights linearly beyond the box, `past` being
     l·(s − clamp(s)) (0 inside): + on the end point, − on its neighbour, at either end."""
     high = tree.math("MAXIMUM", past, 0.0)
@@ -384,7 +291,7 @@ def _extend(tree: _Tree, weights: list[Socket], past: Socket) -> None:
     weights[1] = tree.math("ADD", weights[1], low)
 
 
-def _limit(tree: _Tree, inputs, gaps: Sequence[Socket]) -> Socket:
+def _limit(tree: Tree, inputs, gaps: Sequence[Socket]) -> Socket:
     """The factor Limit to Cage puts on a point's deformation (1 when it is off), as core/ffd's
     UNTOUCHED (Falloff 0: 0 beyond ON_FACE of a face) and FALLOFF (fade(d / Falloff), d the
     length of (stu − clamp(stu))·[S T U] in the cage's space); `gaps` are stu − clamp(stu)."""
@@ -404,7 +311,7 @@ def _limit(tree: _Tree, inputs, gaps: Sequence[Socket]) -> Socket:
     return tree.switch("FLOAT", inputs[LIMIT], 1.0, within)
 
 
-def _displacements_in_object(tree: _Tree, cage: Socket, to_object: Socket) -> Socket:
+def _displacements_in_object(tree: Tree, cage: Socket, to_object: Socket) -> Socket:
     """The cage with each point at rest + M·(position − rest), M the cage's space in the
     object's (linear part): the rows' position − rest is then the displacement in the object's
     space, taken there once per control point instead of once per deformed point. An untouched
@@ -420,7 +327,7 @@ def _displacements_in_object(tree: _Tree, cage: Socket, to_object: Socket) -> So
     return placed.outputs["Geometry"]
 
 
-def _axis_weights(tree: _Tree, basis_name: str, degrees: Sequence[int], parameters: Sequence[Socket],
+def _axis_weights(tree: Tree, basis_name: str, degrees: Sequence[int], parameters: Sequence[Socket],
                   past: Sequence[Socket] | None = None) -> list[list[Socket]]:
     """Each axis' basis functions at its parameter, as vectors (w, w, w); continued linearly by
     `past` per axis (l·(s − clamp(s))) when given."""
@@ -434,7 +341,7 @@ def _axis_weights(tree: _Tree, basis_name: str, degrees: Sequence[int], paramete
     return weights
 
 
-def _contraction(tree: _Tree, cage: Socket, degrees: Sequence[int],
+def _contraction(tree: Tree, cage: Socket, degrees: Sequence[int],
                  weights: Sequence[Sequence[Socket]]) -> Socket:
     """Σ_k W_k(u)·Σ_j W_j(t)·Σ_i W_i(s)·d_ijk over the cage's displacements."""
     l, m, n = degrees
@@ -464,7 +371,7 @@ def _iter_weights(node: bpy.types.Node, count: int) -> Iterator[Socket]:
     return (node.outputs[f"W{index}"] for index in range(count))
 
 
-def _usable(tree: _Tree, cage: Socket, points: int) -> Socket:
+def _usable(tree: Tree, cage: Socket, points: int) -> Socket:
     """True when the cage geometry can drive the FFD: its mesh has exactly `points` points and
     the rest positions (ffd_rig.Rig.cage_problem says the same in words). A missing cage object
     or a curve has no mesh points at all."""
@@ -490,7 +397,7 @@ def modifier_tree(basis_name: str, degrees: Sequence[int]) -> bpy.types.NodeTree
 
     def build(tag: dict) -> bpy.types.NodeTree:
         label = basis_name.title().replace("Bspline", "B-spline")
-        tree = _Tree(f"KeyRig FFD {label} {l + 1}×{m + 1}×{n + 1}", tag)
+        tree = Tree(f"KeyRig FFD {label} {l + 1}×{m + 1}×{n + 1}", tag)
         tree.tree.is_modifier = True
         tree.socket("Geometry", "NodeSocketGeometry")
         tree.socket(CAGE, "NodeSocketObject",
