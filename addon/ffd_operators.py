@@ -28,6 +28,16 @@ from bpy.props import (
 )
 
 from . import ffd_geometry, ffd_nodes, ffd_rig, preset_library
+from .deform_operators import (
+    Refusal,
+    ReportingOperator,
+    check_data_editable,
+    check_editable,
+    keep_targets_active,
+    own_data,
+    plural,
+    selected,
+)
 from .core import ffd, presets
 
 BASES = (
@@ -73,10 +83,6 @@ COSTLY_POINTS = 6**3
 MAX_COORDINATE = 1e15
 #: A flat selection gets this fraction of its largest extent as thickness (1e-3 for a point).
 _MIN_THICKNESS = 0.01
-
-
-class Refusal(Exception):
-    """A reason, in the user's words, why an operator does nothing."""
 
 
 def _degrees(resolution: Iterable[int]) -> tuple[int, int, int]:
@@ -182,30 +188,6 @@ PRESETS = preset_library.Family(
     # Presets saved before FFD sizes were control points hold divisions, degrees per axis.
     renamed=(presets.Renamed("divisions", "resolution", offset=1),),
 )
-
-
-def _object(name: str) -> bpy.types.Object:
-    obj = bpy.data.objects.get(name)
-    if obj is None:
-        raise Refusal(f"There is no object called '{name}'")
-    return obj
-
-
-def _check_editable(obj: bpy.types.Object) -> None:
-    if obj.library is not None:
-        raise Refusal(f"'{obj.name}' is linked from '{obj.library.filepath}': make it local, or "
-                      "add a library override, first")
-    if obj.mode == "EDIT":
-        raise Refusal(f"'{obj.name}' is in Edit Mode: switch to Object Mode (Tab) first, so its "
-                      "edits are in the mesh")
-
-
-def _check_data_editable(obj: bpy.types.Object) -> None:
-    _check_editable(obj)
-    data = obj.data
-    if data.library is not None or data.override_library is not None:
-        raise Refusal(f"'{obj.name}' uses the {ffd_geometry.kind(obj)} data '{data.name}' from a library, which "
-                      "cannot be changed here: make it local first")
 
 
 def _positions(obj: bpy.types.Object) -> np.ndarray:
@@ -334,28 +316,10 @@ def draw_resolution(layout: bpy.types.UILayout, data, name: str, text: str) -> N
     split.row(align=True).prop(data, name, text="")
 
 
-class _TargetProperties:
-    target: StringProperty(
-        name="Object", description="The object to work on, by name (for scripts); empty: the "
-        "selected objects (a selected cage stands for the object it deforms)",
-        options={"SKIP_SAVE"},
-    )
-
-
-def _selected(context: bpy.types.Context, target: str) -> list[bpy.types.Object]:
-    if target:
-        return [_object(target)]
-    objects = list(getattr(context, "selected_objects", None) or ())
-    active = getattr(context, "active_object", None)
-    if active is not None and active not in objects:
-        objects.append(active)
-    return objects
-
-
 def new_targets(context: bpy.types.Context, target: str) -> tuple[list[bpy.types.Object], list[bpy.types.Object]]:
     """(candidates, deformable) for Add FFD: the named or selected objects but cages (a selected
     cage is there because its FFD was just added), and those of them the FFD can deform."""
-    objects = _selected(context, target)
+    objects = selected(context, target)
     deformable = [obj for obj in objects if ffd_geometry.problem(obj) is None]
     if not deformable:
         return objects, []
@@ -363,23 +327,12 @@ def new_targets(context: bpy.types.Context, target: str) -> tuple[list[bpy.types
     return [obj for obj in objects if obj not in used], [obj for obj in deformable if obj not in used]
 
 
-def _keep_targets_active(context: bpy.types.Context, targets: list[bpy.types.Object]) -> None:
-    """After an FFD's cage is removed: its targets selected and the last one active, so the
-    Properties editor stays on the object worked on instead of jumping to the Scene tab."""
-    layer = context.view_layer
-    shown = [obj for obj in targets if layer.objects.get(obj.name) == obj]
-    for obj in shown:
-        obj.select_set(True)
-    if shown:
-        layer.objects.active = shown[-1]
-
-
 def rigs(context: bpy.types.Context, target: str, modifier: str = "", whole_cages: bool = False) -> list[ffd_rig.Rig]:
     """The FFD rigs an operator acts on: the named or selected objects' KeyRig FFD modifiers, a
     cage standing for its targets; with `whole_cages`, every FFD on the cages of those (an
     operator that changes a shared cage changes it for all). Refuses when there is none."""
     found: list[ffd_rig.Rig] = []
-    objects = _selected(context, target)
+    objects = selected(context, target)
     pairs = [pair for obj in objects for pair in ffd_rig.ffds_of(obj, modifier)]
     if whole_cages:
         cages = {ffd_rig.cage_of(item) for _, item in pairs} - {None}
@@ -397,27 +350,7 @@ def rigs(context: bpy.types.Context, target: str, modifier: str = "", whole_cage
     return found
 
 
-class _FFDOperator(_TargetProperties):
-    bl_options = {"REGISTER", "UNDO"}
-
-    def execute(self, context: bpy.types.Context) -> set[str]:
-        return self.run_and_report(context)
-
-    def run_and_report(self, context: bpy.types.Context, notes: Iterable[str] = ()) -> set[str]:
-        """``run``, reporting its message (and ``notes``) or its refusal."""
-        try:
-            message = self.run(context)
-        except Refusal as refusal:
-            self.report({"ERROR"}, f"{refusal}; nothing was changed")
-            return {"CANCELLED"}
-        self.report({"INFO"}, message + "".join(f"; {note}" for note in notes))
-        return {"FINISHED"}
-
-    def run(self, context: bpy.types.Context) -> str:
-        raise NotImplementedError
-
-
-class _ResolutionOperator(_FFDOperator):
+class _ResolutionOperator(ReportingOperator):
     """An FFD operator sized by ``resolution``, which also takes ``divisions``, its deprecated name
     in degrees, from scripts written before it."""
 
@@ -446,10 +379,6 @@ class _ResolutionOperator(_FFDOperator):
         self.resolution = [degree + 1 for degree in self.divisions]
         properties.property_unset("divisions")
         return [DIVISIONS_DEPRECATED]
-
-
-def _plural(count: int, word: str) -> str:
-    return f"{count} {word}{'' if count == 1 else 's'}"
 
 
 class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _ResolutionOperator, bpy.types.Operator):
@@ -510,7 +439,7 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         if not meshes:
             raise Refusal(ffd_geometry.problem(targets[0]))
         for obj in meshes:
-            _check_editable(obj)
+            check_editable(obj)
             if self.vertex_group and self.vertex_group not in obj.vertex_groups:
                 raise Refusal(f"'{obj.name}' has no vertex group '{self.vertex_group}'")
         if self.shared:
@@ -547,16 +476,16 @@ class KEYRIG_OT_ffd_add(LatticeProperties, preset_library.PresetOperator, _Resol
         label = ffd_rig.lattice_label(plans[0][1])
         skipped = len(targets) - len(meshes)
         if skipped:
-            notes.append(f"skipped {_plural(skipped, 'object')} the FFD cannot deform")
+            notes.append(f"skipped {plural(skipped, 'object')} the FFD cannot deform")
         points = int(np.prod([degree + 1 for degree in degrees]))
         if points > COSTLY_POINTS:
             notes.append(f"{points} control points evaluate slower than Blender's own Lattice")
         if self.shared:
-            where = f"{_plural(len(plans), 'object')} on the shared cage '{cage.name}'"
+            where = f"{plural(len(plans), 'object')} on the shared cage '{cage.name}'"
         elif len(plans) == 1:
             where = f"'{plans[0][0].name}' (cage '{cage.name}')"
         else:
-            where = _plural(len(plans), "object")
+            where = plural(len(plans), "object")
         return f"Added a {label} FFD to {where}" + "".join(f"; {note}" for note in notes)
 
 
@@ -576,7 +505,7 @@ def draw_lattice_options(layout: bpy.types.UILayout, options) -> None:
         layout.prop(options, "falloff")
 
 
-class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_reset(ReportingOperator, bpy.types.Operator):
     """Move every control point of the cage back to its rest position"""
 
     bl_idname = "keyrig.ffd_reset"
@@ -595,10 +524,10 @@ class KEYRIG_OT_ffd_reset(_FFDOperator, bpy.types.Operator):
                 _reset_edit_mesh(cage)
             else:
                 ffd_geometry.write_positions(cage.data, ffd_rig.cage_points(cage)[1])
-        return f"Reset {_plural(len(cages), 'cage')} to rest"
+        return f"Reset {plural(len(cages), 'cage')} to rest"
 
 
-class KEYRIG_OT_ffd_vertex_group(_FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_vertex_group(ReportingOperator, bpy.types.Operator):
     """Deform only by a vertex group's weights, or every vertex: the FFD modifier's Mask input"""
 
     bl_idname = "keyrig.ffd_vertex_group"
@@ -613,7 +542,7 @@ class KEYRIG_OT_ffd_vertex_group(_FFDOperator, bpy.types.Operator):
     def run(self, context: bpy.types.Context) -> str:
         work = rigs(context, self.target)
         for rig in work:
-            _check_editable(rig.obj)
+            check_editable(rig.obj)
             if self.vertex_group and self.vertex_group not in rig.obj.vertex_groups:
                 raise Refusal(f"'{rig.obj.name}' has no vertex group '{self.vertex_group}'")
         for rig in work:
@@ -674,7 +603,7 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
         work = start_at_current_size(self, context)
         if not work:
             return self.execute(context)
-        where = f"'{work[0].obj.name}'" if len(work) == 1 else _plural(len(work), "object")
+        where = f"'{work[0].obj.name}'" if len(work) == 1 else plural(len(work), "object")
         return context.window_manager.invoke_props_dialog(
             self, title=f"Set the FFD Resolution of {where}", confirm_text="Set Resolution")
 
@@ -684,7 +613,7 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
         plans = []
         for rig in work:
             _check_cage(rig)
-            _check_editable(rig.cage)
+            check_editable(rig.cage)
             points_problem = rig.points_problem()
             if points_problem is not None:
                 raise Refusal(f"The FFD of '{rig.obj.name}' cannot be refitted: {points_problem}")
@@ -712,7 +641,7 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
                 bpy.data.meshes.remove(old_mesh)
             ffd_rig.switch_tree(rig.modifier, lattice)
         label = ffd_rig.lattice_label(plans[0][2])
-        where = f"'{work[0].obj.name}'" if len(work) == 1 else _plural(len(work), "object")
+        where = f"'{work[0].obj.name}'" if len(work) == 1 else plural(len(work), "object")
         if not deviations:
             return f"Set the FFD of {where} to {label} by exact degree elevation"
         worst = max(deviations)
@@ -721,7 +650,7 @@ class KEYRIG_OT_ffd_set_resolution(_ResolutionOperator, bpy.types.Operator):
         return f"Set the FFD of {where} to {label} by a least-squares refit"
 
 
-class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_set_box(ReportingOperator, bpy.types.Operator):
     """Move and resize the FFD's box, in the cage's space: the rest cage is fitted to the new box
     and every control point keeps its displacement from rest"""
 
@@ -756,7 +685,7 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
         plans = {}
         for rig in work:
             _check_cage(rig)
-            _check_editable(rig.cage)
+            check_editable(rig.cage)
             if rig.cage.data.shape_keys is not None:
                 raise Refusal(f"Cage '{rig.cage.name}' has shape keys, whose points would stay in the old "
                               "box: remove them first")
@@ -774,7 +703,7 @@ class KEYRIG_OT_ffd_set_box(_FFDOperator, bpy.types.Operator):
             ffd_rig.set_frame(rig.modifier, plans[rig.cage.name][1])
             rig.obj.update_tag()
         names = ", ".join(f"'{name}'" for name in plans)
-        return f"Moved the box of {names} ({_plural(len(work), 'object')}), keeping its control points' moves"
+        return f"Moved the box of {names} ({plural(len(work), 'object')}), keeping its control points' moves"
 
 
 def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Lattice,
@@ -788,14 +717,14 @@ def _refit_deviation(rig: ffd_rig.Rig, old_points: np.ndarray, lattice: ffd.Latt
     return float(np.abs(after - before).max()) if len(positions) else 0.0
 
 
-class _BakeOperator(_FFDOperator):
+class _BakeOperator(ReportingOperator):
     def baked(self, context: bpy.types.Context, shape_key: bool) -> list[tuple[ffd_rig.Rig, np.ndarray]]:
         """Each rig with its target's points as the FFD alone deforms them, all read before
         anything is written; for a new shape key (meshes only) or to apply."""
         work = rigs(context, self.target)
         counts = {}
         for rig in work:
-            _check_data_editable(rig.obj)
+            check_data_editable(rig.obj)
             problem = ffd_geometry.apply_problem(rig.obj)
             if problem is None and shape_key and rig.obj.type != "MESH":
                 problem = f"a {ffd_geometry.kind(rig.obj)} ('{rig.obj.name}') has no shape keys: use Apply instead"
@@ -821,17 +750,6 @@ class _BakeOperator(_FFDOperator):
             results.append((rig, positions))
         return results
 
-    @staticmethod
-    def own_data(rig: ffd_rig.Rig) -> str:
-        """Give the object its own copy of data other objects share, as Blender's own Apply
-        (single user) does, so the bake changes this object once and no other."""
-        data = rig.obj.data
-        if data.users <= 1:
-            return ""
-        rig.obj.data = data.copy()
-        return f"; '{rig.obj.name}' now has its own copy of the shared {ffd_geometry.kind(rig.obj)} '{data.name}'"
-
-
 class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
     """Bake the FFD's deformation into the mesh (or Curves or point cloud), then remove the
     modifier and its cage"""
@@ -843,10 +761,10 @@ class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
         results = self.baked(context, shape_key=False)
         notes = ""
         for rig, positions in results:
-            notes += self.own_data(rig)
+            notes += own_data(rig.obj)
             ffd_geometry.write_positions(rig.obj.data, positions)
             ffd_rig.remove_rig(rig)
-        _keep_targets_active(context, [rig.obj for rig, _ in results])
+        keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
         return f"Applied the FFD to {names}{notes}"
 
@@ -870,7 +788,7 @@ class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
         results = self.baked(context, shape_key=True)
         notes = ""
         for rig, positions in results:
-            notes += self.own_data(rig)
+            notes += own_data(rig.obj)
             if rig.obj.data.shape_keys is None:
                 rig.obj.shape_key_add(name="Basis", from_mix=False)
             key = rig.obj.shape_key_add(name=self.name, from_mix=False)
@@ -880,12 +798,12 @@ class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
                 ffd_rig.remove_rig(rig)
             rig.obj.data.update()
         if not self.keep_modifier:
-            _keep_targets_active(context, [rig.obj for rig, _ in results])
+            keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)
         return f"Baked the FFD of {names} to the shape key '{self.name}'{notes}"
 
 
-class KEYRIG_OT_ffd_remove(_FFDOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_remove(ReportingOperator, bpy.types.Operator):
     """Remove the FFD modifier and its cage, leaving the mesh as it is without them"""
 
     bl_idname = "keyrig.ffd_remove"
@@ -897,9 +815,9 @@ class KEYRIG_OT_ffd_remove(_FFDOperator, bpy.types.Operator):
     def run(self, context: bpy.types.Context) -> str:
         work = rigs(context, self.target)
         for rig in work:
-            _check_editable(rig.obj)
+            check_editable(rig.obj)
         removed = [ffd_rig.remove_rig(rig, self.keep_cage) for rig in work]
-        _keep_targets_active(context, [rig.obj for rig in work])
+        keep_targets_active(context, [rig.obj for rig in work])
         cages = [name for name in removed if name]
         names = ", ".join(f"'{rig.obj.name}'" for rig in work)
         return f"Removed the FFD from {names}" + (f" and its cage {', '.join(cages)}" if cages else "")
