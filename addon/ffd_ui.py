@@ -81,7 +81,7 @@ class KEYRIG_MT_ffd_vertex_group(bpy.types.Menu):
             button.target, button.vertex_group = rig.obj.name, name
 
 
-def _warning(layout: bpy.types.UILayout, text: str) -> None:
+def warning(layout: bpy.types.UILayout, text: str) -> None:
     column = layout.column(align=True)
     column.alert = True
     for index, line in enumerate(textwrap.wrap(text, _WRAP)):
@@ -105,7 +105,7 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig, active: bpy.types.Ob
         try:
             _draw_problems(box, ffd_rig.Rig.of(owner, modifier))
         except ValueError as error:  # a frame that is no lattice
-            _warning(box, f"The FFD of '{owner.name}' cannot be used: {error}.")
+            warning(box, f"The FFD of '{owner.name}' cannot be used: {error}.")
     if whole:
         column = box.column(align=True)
         for owner, _ in targets:
@@ -132,14 +132,14 @@ def _draw_rig(layout: bpy.types.UILayout, rig: ffd_rig.Rig, active: bpy.types.Ob
 def _draw_problems(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:
     broken = rig.tree_problem()
     if broken is not None:
-        _warning(layout, f"The FFD may not deform '{rig.obj.name}': {broken}.")
+        warning(layout, f"The FFD may not deform '{rig.obj.name}': {broken}.")
     problem = rig.cage_problem()
     if problem is not None:
-        _warning(layout, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
+        warning(layout, f"The FFD leaves '{rig.obj.name}' unchanged: {problem}.")
     else:
         for problem in (rig.points_problem(), rig.space_problem()):
             if problem is not None:
-                _warning(layout, f"The FFD cannot deform '{rig.obj.name}' as shown: {problem}.")
+                warning(layout, f"The FFD cannot deform '{rig.obj.name}' as shown: {problem}.")
 
 
 def _draw_inputs(layout: bpy.types.UILayout, rig: ffd_rig.Rig) -> None:

@@ -131,10 +131,8 @@ def _nearest(tree: Tree, rest: Socket, position: Socket) -> Socket:
     before = _either(tree, candidates[0], candidates[1])
     after = _either(tree, candidates[1], candidates[2])
     # Only when the found edge beats its previous one is its next one in the running.
-    kept = tree.node("FunctionNodeCompare", data_type="INT", operation="EQUAL")
-    tree.feed(kept.inputs[2], before)
-    tree.feed(kept.inputs[3], first)
-    return tree.switch("INT", kept.outputs[0], before, after)
+    # (Edge indices compare exactly as floats, below 2²⁴.)
+    return tree.switch("INT", tree.math("COMPARE", before, first, 0.0), before, after)
 
 
 def _world(tree: Tree, geometry: Socket, matrix: Socket) -> Socket:
