@@ -222,6 +222,8 @@ def displacement_tree() -> bpy.types.NodeTree:
                           tree.math("MULTIPLY", inputs["Rotation"], f))
         carried = tree.scale(tree.vector_math("SUBTRACT", p_driver, p_rest), f)
         total = tree.vector_math("ADD", tree.vector_math("ADD", moved, turned), carried)
+        # Nothing at all where F is 0: a point at infinity (x = ∞) moves by 0, not by ∞ · 0.
+        total = tree.switch("VECTOR", tree.math("GREATER_THAN", f, 0.0), (0.0, 0.0, 0.0), total)
         tree.next_column()
         outputs = tree.output_node()
         tree.feed(outputs.inputs["Displacement"], total)

@@ -76,6 +76,8 @@ def check_polyline(curve: bpy.types.Object, mesh: bpy.types.Mesh) -> None:
                   "Object Data properties, Geometry)")
     elif len(mesh.vertices) < 2 or not len(mesh.edges):
         reason = f"it has {plural(len(mesh.vertices), 'point')}; a wire needs a curve of at least 2 points"
+    elif not np.isfinite(wire_rig.polyline_points(mesh)).all():
+        reason = "some of its points are not at finite positions: fix them first"
     else:
         return
     raise Refusal(f"'{curve.name}' cannot be a wire: {reason}")
@@ -227,6 +229,8 @@ def _problem(context: bpy.types.Context, binding: wire_rig.Binding, number: int)
         if len(mesh.vertices) != len(binding.rest.data.vertices):
             return (f"'{binding.curve.name}' has {plural(len(mesh.vertices), 'point')} now, "
                     f"{len(binding.rest.data.vertices)} when bound: Reset rebinds it")
+        if not np.isfinite(wire_rig.polyline_points(mesh)).all():
+            return f"some points of '{binding.curve.name}' are not at finite positions"
     finally:
         bpy.data.meshes.remove(mesh)
     return None

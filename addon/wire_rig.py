@@ -139,9 +139,10 @@ def read_polyline(context: bpy.types.Context, curve: bpy.types.Object) -> bpy.ty
     (through a temporary Geometry Nodes modifier), with each edge's neighbours stored."""
     reader = bpy.data.objects.new("KeyRig Wire Reader", bpy.data.meshes.new("KeyRig Wire Reader"))
     context.scene.collection.objects.link(reader)
+    tree = _reader_tree()
     try:
         modifier = reader.modifiers.new("Reader", "NODES")
-        modifier.node_group = _reader_tree()
+        modifier.node_group = tree
         node_inputs.set_value(modifier, node_inputs.identifiers(modifier.node_group)["Curve"], curve)
         depsgraph = context.evaluated_depsgraph_get()
         depsgraph.update()
@@ -150,6 +151,8 @@ def read_polyline(context: bpy.types.Context, curve: bpy.types.Object) -> bpy.ty
         empty = reader.data
         bpy.data.objects.remove(reader)
         bpy.data.meshes.remove(empty)
+        if tree.users == 0:  # built for this reading only: a refusal must leave nothing behind
+            bpy.data.node_groups.remove(tree)
     _store_neighbours(mesh)
     return mesh
 

@@ -149,7 +149,9 @@ def displacement(points: npt.ArrayLike, wire: Wire, weights: npt.ArrayLike | Non
     scaled = offset * (1.0 + (wire.scale - 1.0) * f)[:, None]
     moved = offset * ((wire.scale - 1.0) * f)[:, None]
     moved += _rotated(scaled, _unit(rest_along), _unit(driver_along), wire.rotation * f)
-    return moved + f[:, None] * (p_driver - p_rest)
+    moved += f[:, None] * (p_driver - p_rest)
+    # Nothing at all where F is 0: a point at infinity (x = ∞) moves by 0, not by ∞ · 0.
+    return np.where((f > 0)[:, None], moved, 0.0)
 
 
 def _unit(vectors: Array) -> Array:

@@ -42,6 +42,16 @@ RIG_FEATURES = (
     "node_group_broken", "node_group_foreign", "node_group_deleted", "nan_vertex", "rigged_mesh_cleared",
     "empty_object", "reloaded_file", "edit_mode", "cage_edit_mode",
 )
+WIRE_ADD_FEATURES = (
+    "nan_vertex", "shape_keys", "vertex_group", "shared_mesh", "empty_object", "camera_object", "linked_object",
+    "wire_bevel", "wire_single_point", "wire_nan_point", "wire_cyclic", "reloaded_file", "edit_mode",
+    "wire_curve_edit_mode",
+)
+WIRED_FEATURES = (
+    "nan_vertex", "shape_keys", "vertex_group", "shared_mesh", "empty_object", "wire_second", "wire_curve_deleted",
+    "wire_rest_deleted", "wire_point_added", "wire_bevel", "wire_nan_point", "modifier_renamed", "node_group_deleted",
+    "reloaded_file", "edit_mode", "wire_curve_edit_mode",
+)
 PRESET_FEATURES = ("preset_deep", "preset_nan", "preset_huge", "preset_odd_files", "preset_wrong_family")
 
 # At most one feature of each group in a combination (they break the same thing differently).
@@ -50,7 +60,9 @@ EXCLUSIVE = (
      "subframes", "duplicate_frames", "unsorted_keys", "all_interpolations", "shot_at_1001"},
     {"nla_strips", "nla_only", "nla_tweak", "linked_action", "unassigned_slot", "action_slots", "shared_action"},
     {"linked_object", "override"},
-    {"edit_mode", "cage_edit_mode", "cage_selected"},
+    {"edit_mode", "cage_edit_mode", "cage_selected", "wire_curve_edit_mode"},
+    {"wire_curve_deleted", "wire_rest_deleted", "wire_point_added", "wire_bevel", "wire_nan_point",
+     "wire_single_point", "wire_curve_edit_mode"},
     {"cage_deleted", "cage_not_mesh", "cage_renamed", "cage_extra_vertex", "cage_lost_vertices", "cage_nan",
      "cage_flattened", "cage_shape_keys", "cage_edit_mode", "cage_selected"},
     {"node_group_renamed", "node_group_broken", "node_group_foreign", "node_group_deleted"},
@@ -70,6 +82,8 @@ BENIGN = {
              "single_vertex", "flat_mesh", "reloaded_file"},
     "rigged": {"saved_by_blender_4_2", "second_ffd", "vertex_group", "shared_mesh", "cage_renamed",
                "modifier_renamed", "node_group_renamed", "cage_selected", "empty_object", "reloaded_file"},
+    "wire_ready": {"shape_keys", "vertex_group", "shared_mesh", "wire_cyclic", "reloaded_file", "wire_curve_edit_mode"},
+    "wired": {"vertex_group", "shared_mesh", "wire_second", "modifier_renamed", "reloaded_file"},
 }
 # Requests that may be refused however benign the scene: there is nothing of theirs to work on.
 MAY_REFUSE = {"preset_apply", "preset_add", "preset_remove", "preset_use", "retime_pin_remove"}
@@ -169,6 +183,27 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
         {"name": "x" * 300},
     ]),
     "ffd_remove": ("rigged", RIG_FEATURES, [{}, {"keep_cage": True}]),
+    "wire_add": ("wire_ready", WIRE_ADD_FEATURES, [
+        {"radius": 0.6},
+        {"radius": 0.6, "scale": 2.0, "rotation": 0.5, "locality": 3.0},
+        {"radius": 0.0},
+        {"radius": NAN},
+        {"radius": 1e30},
+        {"radius": 0.6, "scale": NAN},
+        {"radius": 0.6, "locality": INF},
+        {"radius": 0.6, "curve": "Nobody"},
+        {"radius": 0.6, "curve": "Blob"},
+        {"radius": 0.6, "vertex_group": "Missing"},
+        {"radius": 0.6, "target": "Nobody"},
+    ]),
+    "wire_reset": ("wired", WIRED_FEATURES, [{}, {"wire": 1}, {"wire": 5}, {"target": "Blob", "modifier": "Nothing"}]),
+    "wire_apply": ("wired", WIRED_FEATURES, [{}, {"wire": 1}]),
+    "wire_bake_shape_key": ("wired", WIRED_FEATURES, [
+        {"name": "Raised"},
+        {"name": "Raised", "keep_modifier": True},
+        {"name": "  "},
+    ]),
+    "wire_remove": ("wired", WIRED_FEATURES, [{}, {"wire": 1}, {"wire": 8}]),
     "preset_apply": ("anim", PRESET_FEATURES, [
         {"family": "interpolation", "name": "Hostile"},
         {"family": "retime", "name": "Hostile"},
@@ -204,8 +239,8 @@ OPERATORS: dict[str, tuple[str, tuple[str, ...], list[dict]]] = {
 # Each case costs a fresh Blender, 0.8 to 1.2 s of one core (nearly all of it `import bpy`), two at
 # a time: these sizes keep the bounded set under a minute and the full set near two minutes per
 # Blender on two cores.
-BOUNDED_SIZE = 60
-FULL_SIZE = 270
+BOUNDED_SIZE = 70
+FULL_SIZE = 300
 SEED = 11  # the number: change it and every random combination changes
 
 
@@ -267,6 +302,7 @@ def singles(layered: bool) -> list[Case]:
     turn = 0
     for family in (("interpolate", "retime_scale", "retime_fps", "retime_pins"),
                    ("ffd_add",), ("ffd_reset", "ffd_set_resolution", "ffd_apply", "ffd_bake_shape_key", "ffd_remove"),
+                   ("wire_add",), ("wire_reset", "wire_apply", "wire_bake_shape_key", "wire_remove"),
                    ("preset_use",)):
         # Turns taken over the whole pool, so a feature meets the same operator on every Blender.
         for feature in OPERATORS[family[0]][1]:

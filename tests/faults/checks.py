@@ -26,6 +26,9 @@ from cases import Case, must_finish
 
 RETIMES = {"retime_scale", "retime_fps", "retime_pins"}
 FFD_OPERATORS = {"ffd_add", "ffd_reset", "ffd_set_resolution", "ffd_apply", "ffd_bake_shape_key", "ffd_remove"}
+WIRE_OPERATORS = {"wire_add", "wire_reset", "wire_apply", "wire_bake_shape_key", "wire_remove"}
+# The deformers' operators, checked alike: each by its verb (add, reset, apply, remove).
+DEFORMERS = FFD_OPERATORS | WIRE_OPERATORS
 # The bool/int/enum channels scenes.py keys (what a key tool must not tween).
 DISCRETE_PATHS = {"hide_render", '["count"]', "rotation_mode"}
 NTSC = {23.976: 24000 / 1001, 29.97: 30000 / 1001, 59.94: 60000 / 1001}
@@ -42,7 +45,7 @@ class Plan:
     kept: set[str] = field(default_factory=set)  # interpolated: frames (and values) stay
     frozen: set[str] = field(default_factory=set)  # must not change at all
     strips: list[tuple[str, int, int]] = field(default_factory=list)  # (object, track, strip) retimed
-    cages: set[str] = field(default_factory=set)  # cage meshes an FFD operator may remove
+    cages: set[str] = field(default_factory=set)  # cage or rest meshes a deformer operator may remove
 
 
 def _effective(case: Case) -> tuple[str, dict]:
@@ -107,7 +110,7 @@ def plan(case: Case) -> Plan:
                 if obj.name in scoped and obj.animation_data is not None:
                     for track_index, track in enumerate(obj.animation_data.nla_tracks):
                         result.strips += [(obj.name, track_index, index) for index in range(len(track.strips))]
-    if operator in FFD_OPERATORS:
+    if operator in DEFORMERS:
         for obj in bpy.data.objects:
             for modifier in obj.modifiers:
                 if modifier.type == "NODES":
@@ -156,7 +159,7 @@ def state(work: Plan) -> dict:
             strip = tracks[track].strips[index]
             strips[f"{obj_name}/{track}/{strip.name}"] = (strip.frame_start, strip.frame_end)
     meshes = {}
-    if work.operator in FFD_OPERATORS:
+    if work.operator in DEFORMERS:
         depsgraph = bpy.context.evaluated_depsgraph_get()
         for obj in bpy.data.objects:
             if obj.type == "MESH" and obj.mode == "OBJECT":
@@ -332,8 +335,9 @@ def _interpolate_findings(work: Plan, before: dict, after: dict) -> list[str]:
     return found
 
 
-def _ffd_findings(work: Plan, before: dict, after: dict) -> list[str]:
+def _deformer_findings(work: Plan, before: dict, after: dict) -> list[str]:
     found = []
+    kind, verb = work.operator.split("_", 1)
     for name, old in before["meshes"].items():
         new = after["meshes"].get(name)
         if new is None or new["mesh"] in {cage.removeprefix("mesh[").removesuffix("].sizes") for cage in work.cages}:
@@ -347,12 +351,15 @@ def _ffd_findings(work: Plan, before: dict, after: dict) -> list[str]:
         # Another modifier or shape keys change what is shown; at a zero scale Blender cannot map
         # the cage into the object's space (the panel says so), so no FFD shows a mesh at rest.
         plain = not new["others"] and not new["shape_keys"] and not new["flat"]
-        if work.operator == "ffd_add" and new["ffds"] > old["ffds"] and not near(new["evaluated"], old["evaluated"]):
-            found.append(f"'{name}': a new FFD moved the mesh ({_first_diff(new['evaluated'], old['evaluated'])})")
-        if work.operator == "ffd_reset" and new["ffds"] and plain and not near(new["evaluated"], new["original"]):
-            found.append(f"'{name}': after Reset Cage the mesh is not at rest")
-        if work.operator in {"ffd_apply", "ffd_remove"} and old["ffds"] == 1 and not new["ffds"] and plain:
-            wanted = old["evaluated"] if work.operator == "ffd_apply" else old["original"]
+        # A new wire of another scale than 1 scales points about it from the start.
+        grows = work.options.get("scale", 1.0) != 1.0
+        if verb == "add" and not grows and new["ffds"] > old["ffds"] and not near(new["evaluated"], old["evaluated"]):
+            found.append(f"'{name}': a new {kind} moved the mesh ({_first_diff(new['evaluated'], old['evaluated'])})")
+        # Resetting one wire of several leaves the others deforming.
+        if verb == "reset" and not work.options.get("wire") and new["ffds"] and plain and not near(new["evaluated"], new["original"]):
+            found.append(f"'{name}': after Reset the mesh is not at rest")
+        if verb in {"apply", "remove"} and old["ffds"] == 1 and not new["ffds"] and plain:
+            wanted = old["evaluated"] if verb == "apply" else old["original"]
             if not near(new["original"], wanted):
                 found.append(f"'{name}': {work.operator} left the mesh at {_first_diff(new['original'], wanted)}")
         if not np.isfinite(old["evaluated"]).all() or np.isfinite(new["evaluated"]).all():
@@ -379,8 +386,8 @@ def findings(case: Case, work: Plan, outcome: dict, before: dict, after: dict, s
             found.append(f"refused but changed {len(changed)} data paths: {', '.join(changed[:4])}")
         if not outcome["reports"] and outcome["kind"] != "traceback":
             found.append("refused without a message")
-        if work.operator in FFD_OPERATORS:
-            found += [line for line in _ffd_findings(work, state_before, state_after) if "non-finite" in line]
+        if work.operator in DEFORMERS:
+            found += [line for line in _deformer_findings(work, state_before, state_after) if "non-finite" in line]
         return found
     new_bad = snapshot.non_finite(after)
     old_bad = snapshot.non_finite(before)
@@ -399,6 +406,6 @@ def findings(case: Case, work: Plan, outcome: dict, before: dict, after: dict, s
         found += _retime_findings(work, state_before, state_after)
     elif work.operator == "interpolate" and case.operator != "preset_use":
         found += _interpolate_findings(work, state_before, state_after)
-    elif work.operator in FFD_OPERATORS:
-        found += _ffd_findings(work, state_before, state_after)
+    elif work.operator in DEFORMERS:
+        found += _deformer_findings(work, state_before, state_after)
     return found

@@ -8,6 +8,7 @@ gives; cases.py leaves out the ones a Blender cannot have (slots before 4.4).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 
@@ -123,7 +124,40 @@ def base_rigged(work: Path) -> None:
     _select_only(blob)
 
 
-BASES: dict[str, Callable[[Path], None]] = {"anim": base_anim, "mesh": base_mesh, "rigged": base_rigged}
+WIRE_NAME = "Brow"
+
+
+def _wire_curve(name: str = WIRE_NAME, anchors=((-1.0, -0.5, 0.3), (-0.3, 0.2, 0.4), (0.4, -0.1, 0.3), (1.0, 0.4, 0.2))):
+    data = bpy.data.curves.new(name, "CURVE")
+    data.dimensions = "3D"
+    spline = data.splines.new("POLY")
+    spline.points.add(len(anchors) - 1)
+    for point, anchor in zip(spline.points, anchors):
+        point.co = (*anchor, 1.0)
+    return _link(bpy.data.objects.new(name, data))
+
+
+def base_wire_ready(work: Path) -> None:
+    """"Blob" and the curve "Brow", both selected, the curve active (as Add Wire takes them)."""
+    blob = mesh_object(MESH_NAME, cloud())
+    curve = _wire_curve()
+    _select_only(curve, blob)
+    bpy.context.view_layer.objects.active = curve
+
+
+def base_wired(work: Path) -> None:
+    """"Blob" with a KeyRig Wire driven by "Brow", whose points are then moved; the Blob selected
+    and active."""
+    base_wire_ready(work)
+    if bpy.ops.keyrig.wire_add(radius=0.6) != {"FINISHED"}:
+        raise RuntimeError("the wired base scene could not add its wire")
+    for point in bpy.data.objects[WIRE_NAME].data.splines[0].points:
+        point.co = (point.co[0], point.co[1] + 0.3, point.co[2] + 0.2, 1.0)
+    _select_only(bpy.data.objects[MESH_NAME])
+
+
+BASES: dict[str, Callable[[Path], None]] = {"anim": base_anim, "mesh": base_mesh, "rigged": base_rigged,
+                                            "wire_ready": base_wire_ready, "wired": base_wired}
 
 
 def _ball() -> bpy.types.Object:
@@ -484,7 +518,7 @@ def flat_mesh(work: Path) -> None:
 
 
 def nan_vertex(work: Path) -> None:
-    mesh = bpy.context.view_layer.objects.active.data
+    mesh = (bpy.data.objects.get(MESH_NAME) or bpy.context.view_layer.objects.active).data
     points = np.empty(3 * len(mesh.vertices), dtype=np.float32)
     mesh.vertices.foreach_get("co", points)
     points[4] = np.nan
@@ -663,6 +697,65 @@ def reloaded_file(work: Path) -> None:
     bpy.ops.wm.open_mainfile(filepath=str(path))
 
 
+# Wires ------------------------------------------------------------------------------------------
+
+def _wire_spline() -> bpy.types.Spline:
+    return bpy.data.objects[WIRE_NAME].data.splines[0]
+
+
+def wire_bevel(work: Path) -> None:
+    bpy.data.objects[WIRE_NAME].data.bevel_depth = 0.05
+
+
+def wire_single_point(work: Path) -> None:
+    """The curve is one point: its other points gone."""
+    data = bpy.data.objects[WIRE_NAME].data
+    data.splines.remove(data.splines[0])
+    data.splines.new("POLY").points[0].co = (0.0, 0.0, 0.3, 1.0)
+
+
+def wire_nan_point(work: Path) -> None:
+    _wire_spline().points[1].co = (math.nan, 0.0, math.inf, 1.0)
+
+
+def wire_cyclic(work: Path) -> None:
+    _wire_spline().use_cyclic_u = True
+
+
+def wire_curve_edit_mode(work: Path) -> None:
+    """The curve active and in Edit Mode, the Blob still selected."""
+    curve = bpy.data.objects[WIRE_NAME]
+    curve.select_set(True)
+    bpy.context.view_layer.objects.active = curve
+    bpy.ops.object.mode_set(mode="EDIT")
+
+
+def wire_second(work: Path) -> None:
+    """A second wire, "Lip", on the Blob's modifier."""
+    lip = _wire_curve("Lip", ((-1.0, -1.0, 0.0), (0.0, -0.8, 0.1), (1.0, -1.0, 0.0)))
+    _select_only(lip, bpy.data.objects[MESH_NAME])
+    bpy.context.view_layer.objects.active = lip
+    if bpy.ops.keyrig.wire_add(radius=0.4, rotation=0.5) != {"FINISHED"}:
+        raise RuntimeError("the second wire could not be added")
+    lip.data.splines[0].points[1].co = (0.0, -0.5, 0.4, 1.0)
+    _select_only(bpy.data.objects[MESH_NAME])
+
+
+def wire_curve_deleted(work: Path) -> None:
+    bpy.data.objects.remove(bpy.data.objects[WIRE_NAME])
+
+
+def wire_rest_deleted(work: Path) -> None:
+    bpy.data.objects.remove(bpy.data.objects[WIRE_NAME + " Rest"])
+
+
+def wire_point_added(work: Path) -> None:
+    """A point added to the curve after binding: another number of points than its rest."""
+    points = _wire_spline().points
+    points.add(1)
+    points[-1].co = (1.4, 0.8, 0.2, 1.0)
+
+
 # Presets ----------------------------------------------------------------------------------------
 
 _HEADER = 'keyrig_preset = 1\ndescription = "Hostile"\n\n[values]\n'
@@ -722,6 +815,8 @@ FEATURES: dict[str, Callable[[Path], None]] = {
         cage_nan, cage_flattened, cage_shape_keys, cage_edit_mode, node_group_renamed, node_group_deleted,
         node_group_broken, node_group_foreign, modifier_renamed, second_ffd, cage_selected,
         rigged_mesh_cleared, markers, preview_range, shot_at_1001, frame_end_max, saved_by_blender_4_2, reloaded_file,
-        preset_deep, preset_nan, preset_huge, preset_odd_files, preset_wrong_family,
+        preset_deep, preset_nan, preset_huge, preset_odd_files, preset_wrong_family, wire_bevel, wire_single_point,
+        wire_nan_point, wire_cyclic, wire_curve_edit_mode, wire_second, wire_curve_deleted, wire_rest_deleted,
+        wire_point_added,
     )
 }
