@@ -1,8 +1,8 @@
 """Run in a fresh interpreter by test_native_output.py: every interpolator's keys (a 3D path and
 quaternions flipped the short way among them), meshes under moved FFD cages (shared, custom boxes,
 Untouched and Falloff among them) and every other geometry type under one, saved, must evaluate
-identically once KeyRig is uninstalled and the file is opened again; a mesh whose moved cage lost
-its rest positions stays exactly as it is.
+identically once KeyRig is uninstalled and the file is opened again, as must meshes and a point
+cloud under moved wires; a mesh whose moved cage lost its rest positions stays exactly as it is.
 
 Usage: python native_output_check.py KEYRIG_ZIP BLEND_PATH
 """
@@ -18,6 +18,7 @@ from installed import user_repository
 from test_ffd_geometry import MAKERS, evaluated_points
 from test_ffd_modifier import cloud, evaluated, mesh_object, move_cage, original
 from test_interpolate import CASES, FRAMES, key_ball
+from test_wire import ANCHORS, BEND, curve_object, move_points, select, sheet
 
 MODULE = "bl_ext.user_default.keyrig"
 
@@ -97,6 +98,21 @@ def main(zip_path: str, blend_path: str) -> None:
     cage = bpy.context.active_object
     move_cage(cage, seed=1)
     cage.data.attributes.remove(cage.data.attributes["keyrig_rest"])
+    # Two wires blending on a sheet (a Bézier brow scaled, a closed lip), and one on a point cloud.
+    wired = sheet("Wired")
+    brow = curve_object("Brow", kind="BEZIER")
+    lip = curve_object("Lip", cyclic=True, anchors=[(x * 0.5, y * 0.5 - 0.6, z) for x, y, z in ANCHORS])
+    for curve, options in ((brow, {"radius": 0.8, "scale": 1.3}), (lip, {"radius": 0.5, "locality": 2.0})):
+        select(wired, curve)
+        assert bpy.ops.keyrig.wire_add(**options) == {"FINISHED"}
+        move_points(curve, BEND)
+    meshes["Wired"] = evaluated(wired)
+    spread = MAKERS["POINTCLOUD"]()
+    strand = curve_object("Strand", anchors=[(x * 0.3, y * 0.3, z) for x, y, z in ANCHORS])
+    select(spread, strand)
+    assert bpy.ops.keyrig.wire_add(radius=0.5) == {"FINISHED"}
+    move_points(strand, BEND)
+    others[f"{spread.name} (wire)"] = evaluated_points(spread)
     bpy.ops.wm.save_as_mainfile(filepath=blend_path)
     bpy.ops.extensions.package_uninstall(repo_directory=user_repository().directory, pkg_id="keyrig")
     assert MODULE not in bpy.context.preferences.addons and not hasattr(bpy.types, "KEYRIG_OT_interpolate")
@@ -107,14 +123,14 @@ def main(zip_path: str, blend_path: str) -> None:
         assert reopened[key] == values, key
     for name, positions in meshes.items():
         again = evaluated(bpy.data.objects[name])
-        assert (again == positions).all() and abs(again - cloud()).max() > 1e-3, name
+        assert (again == positions).all() and abs(again - original(bpy.data.objects[name])).max() > 1e-3, name
     for name, points in others.items():
-        again = evaluated_points(bpy.data.objects[name])
+        again = evaluated_points(bpy.data.objects[name.removesuffix(" (wire)")])
         assert again.tobytes() == points.tobytes(), name
     unusable = bpy.data.objects["Unusable Cage"]
     assert (evaluated(unusable) == original(unusable)).all()
-    print(f"native output: {len(written)} F-curves, {len(meshes)} FFD meshes and {len(others)} other FFD "
-          "geometries evaluate identically without KeyRig")
+    print(f"native output: {len(written)} F-curves, {len(meshes)} FFD and wire meshes and {len(others)} other "
+          "deformed geometries evaluate identically without KeyRig")
 
 
 if __name__ == "__main__":
