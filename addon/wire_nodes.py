@@ -8,9 +8,10 @@ computing what core/wire computes, in world space:
   and go to world space through their objects' matrices, so a wire whose curve and rest object
   have the same matrix and the same points gives W = R bit for bit;
 - the closest rest segment comes from Sample Nearest on R's edges. Each edge carries its
-  neighbours on its spline (``keyrig_prev`` and ``keyrig_next``), and the nearest of the three
-  wins, the lowest index on a tie: a point nearest a corner is nearest both segments meeting
-  there, and core/wire gives it to the lower one;
+  neighbours on its spline (``keyrig_prev`` and ``keyrig_next``): a point nearest a corner is
+  nearest both segments meeting there, and core/wire gives it to the lower one (``_nearest``);
+- whatever depends on the segment alone (its ends, the driver's ends, the rotation's axis and
+  angle) is computed once per segment and gathered per point (``_Segments``);
 - every step is a displacement (scale, rotation, translation), so an untouched wire and every
   point beyond the radius move by exactly zero;
 - several wires blend as core/wire.blend; a vertex group (Mask) multiplies each falloff, and
@@ -78,63 +79,6 @@ def _as_vector(tree: Tree, value: Socket) -> Socket:
     return node.outputs[0]
 
 
-def _fraction(tree: Tree, position: Socket, start: Socket, end: Socket) -> Socket:
-    """The fraction of the segment closest to `position`, clamped to [0, 1] (0 on a point)."""
-    along = tree.vector_math("SUBTRACT", end, start)
-    raw = tree.math("DIVIDE", tree.dot(tree.vector_math("SUBTRACT", position, start), along),
-                    tree.dot(along, along))
-    return tree.math("ADD", raw, 0.0, clamp=True)
-
-
-def _segment_ends(tree: Tree, rest: Socket, index: Socket) -> tuple[Socket, Socket]:
-    ends = tree.node("GeometryNodeInputMeshEdgeVertices")
-    return (_sample(tree, rest, "FLOAT_VECTOR", ends.outputs["Position 1"], index),
-            _sample(tree, rest, "FLOAT_VECTOR", ends.outputs["Position 2"], index))
-
-
-def _candidate(tree: Tree, rest: Socket, position: Socket, index: Socket) -> tuple[Socket, Socket, Socket]:
-    """(index, λ, squared distance) of `position` against one segment of R."""
-    start, end = _segment_ends(tree, rest, index)
-    fraction = _fraction(tree, position, start, end)
-    offset = tree.vector_math("SUBTRACT", position, _point_on(tree, start, end, fraction))
-    return index, fraction, tree.dot(offset, offset)
-
-
-def _either(tree: Tree, first: tuple[Socket, Socket, Socket], second: tuple[Socket, Socket, Socket]) -> Socket:
-    """The nearer of two segments where the first's end is the second's start, ties to the lower
-    index. Where either's nearest point is the shared corner, its fraction decides (a corner
-    nearest both is a tie); only two inner points compare distances. Two distances to nearly the
-    same corner differ only to second order, below float32's reach, so comparing them would hand
-    points near a corner to the wrong segment."""
-    (a, a_fraction, a_distance), (b, b_fraction, b_distance) = first, second
-    a_corner = tree.math("SUBTRACT", 1.0, tree.math("LESS_THAN", a_fraction, 1.0))
-    b_corner = tree.math("SUBTRACT", 1.0, tree.math("GREATER_THAN", b_fraction, 0.0))
-    b_lower = tree.math("LESS_THAN", b, a)
-    nearer = tree.math("LESS_THAN", b_distance, a_distance)
-    level = tree.math("MULTIPLY", tree.math("COMPARE", b_distance, a_distance, 0.0), b_lower)
-    by_distance = tree.math("MAXIMUM", nearer, level)
-    # Neither at the corner: by distance; only b at it: a; only a at it: b; both: the lower.
-    inner = tree.switch("FLOAT", a_corner, by_distance, 1.0)
-    take_b = tree.switch("FLOAT", b_corner, inner, tree.math("MULTIPLY", a_corner, b_lower))
-    return tree.switch("INT", take_b, a, b)
-
-
-def _nearest(tree: Tree, rest: Socket, position: Socket) -> Socket:
-    """The index of R's segment closest to `position`, ties to the lowest: the nearest edge Sample
-    Nearest finds, weighed against its neighbours on the spline (_either)."""
-    found = tree.node("GeometryNodeSampleNearest", domain="EDGE")
-    tree.feed(found.inputs["Geometry"], rest)
-    tree.feed(found.inputs["Sample Position"], position)
-    first = found.outputs["Index"]
-    previous, following = (_sample(tree, rest, "INT", _attribute(tree, name), first) for name in (PREVIOUS, NEXT))
-    candidates = [_candidate(tree, rest, position, index) for index in (previous, first, following)]
-    before = _either(tree, candidates[0], candidates[1])
-    after = _either(tree, candidates[1], candidates[2])
-    # Only when the found edge beats its previous one is its next one in the running.
-    # (Edge indices compare exactly as floats, below 2²⁴.)
-    return tree.switch("INT", tree.math("COMPARE", before, first, 0.0), before, after)
-
-
 def _world(tree: Tree, geometry: Socket, matrix: Socket) -> Socket:
     moved = tree.node("GeometryNodeSetPosition")
     tree.feed(moved.inputs["Geometry"], geometry)
@@ -153,8 +97,44 @@ def _usable(tree: Tree, driver: Socket, rest: Socket) -> Socket:
     return tree.math("MULTIPLY", same, tree.math("GREATER_THAN", rest_size.outputs["Edge Count"], 0.0))
 
 
-def _rotated(tree: Tree, v: Socket, rest_along: Socket, driver_along: Socket, share: Socket) -> Socket:
-    """core/wire._rotated: (a×v)·sin φ + (a(a·v) − v)·(1 − cos φ), φ = share·θ."""
+class _Segments:
+    """Per-segment values of R (and of W on the same segment), each gathered at a segment index
+    for every point: a Sample Index over R's edges of a field evaluated once per edge, so whatever
+    depends on the segment alone costs one gather per point. A gather costs as much as several
+    vector operations, so values travel packed: both neighbours in one vector, the rotation as
+    a ⋅ θ, and the translation at either end as W − R there."""
+
+    def __init__(self, tree: Tree, rest: Socket, driver: Socket) -> None:
+        self.tree, self.rest = tree, rest
+        ends = tree.node("GeometryNodeInputMeshEdgeVertices")
+        where = tree.node("GeometryNodeInputPosition").outputs[0]
+        start, end = ends.outputs["Position 1"], ends.outputs["Position 2"]
+        driver_start, driver_end = (_sample(tree, driver, "FLOAT_VECTOR", where, ends.outputs[socket], "POINT")
+                                    for socket in ("Vertex Index 1", "Vertex Index 2"))
+        neighbours = tree.node("ShaderNodeCombineXYZ")
+        tree.feed(neighbours.inputs["X"], _attribute(tree, PREVIOUS))
+        tree.feed(neighbours.inputs["Y"], _attribute(tree, NEXT))
+        self.fields = {
+            "start": start, "end": end, "neighbours": neighbours.outputs[0],
+            "carried at start": tree.vector_math("SUBTRACT", driver_start, start),
+            "carried at end": tree.vector_math("SUBTRACT", driver_end, end),
+            "turn": _turn(tree, tree.vector_math("SUBTRACT", end, start),
+                          tree.vector_math("SUBTRACT", driver_end, driver_start)),
+        }
+
+    def at(self, name: str, index: Socket) -> Socket:
+        return _sample(self.tree, self.rest, "FLOAT_VECTOR", self.fields[name], index)
+
+    def neighbours(self, index: Socket) -> tuple[Socket, Socket]:
+        """(previous, next) segment of the one at `index` (edge indices are exact as floats)."""
+        split = self.tree.node("ShaderNodeSeparateXYZ")
+        self.tree.feed(split.inputs[0], self.at("neighbours", index))
+        return split.outputs["X"], split.outputs["Y"]
+
+
+def _turn(tree: Tree, rest_along: Socket, driver_along: Socket) -> Socket:
+    """a·θ: the minimal rotation taking the rest direction to the driver's as a rotation vector,
+    0 when they are parallel (core/wire._rotated)."""
     rest_unit = tree.vector_math("NORMALIZE", rest_along)
     driver_unit = tree.vector_math("NORMALIZE", driver_along)
     cross = tree.vector_math("CROSS_PRODUCT", rest_unit, driver_unit)
@@ -162,13 +142,57 @@ def _rotated(tree: Tree, v: Socket, rest_along: Socket, driver_along: Socket, sh
     tree.feed(length.inputs[0], cross)
     sine = length.outputs["Value"]
     theta = tree.math("ARCTAN2", sine, tree.dot(rest_unit, driver_unit))
-    turning = tree.math("GREATER_THAN", sine, 0.0)
-    angle = tree.math("MULTIPLY", share, tree.math("MULTIPLY", theta, turning))
-    axis = tree.vector_math("NORMALIZE", cross)
-    turned = tree.scale(tree.vector_math("CROSS_PRODUCT", axis, v), tree.math("SINE", angle))
-    pulled = tree.vector_math("SUBTRACT", tree.scale(axis, tree.dot(axis, v)), v)
-    return tree.vector_math("MULTIPLY_ADD", pulled, _as_vector(tree, tree.math("SUBTRACT", 1.0, tree.math("COSINE", angle))),
-                            turned)
+    return tree.scale(tree.vector_math("NORMALIZE", cross), tree.math("MULTIPLY", theta, tree.math("GREATER_THAN", sine, 0.0)))
+
+
+def _fraction(tree: Tree, position: Socket, start: Socket, end: Socket) -> Socket:
+    """The fraction of the segment closest to `position`, clamped to [0, 1] (0 on a point)."""
+    along = tree.vector_math("SUBTRACT", end, start)
+    raw = tree.math("DIVIDE", tree.dot(tree.vector_math("SUBTRACT", position, start), along),
+                    tree.dot(along, along))
+    return tree.math("ADD", raw, 0.0, clamp=True)
+
+
+def _nearest(tree: Tree, segments: _Segments, position: Socket) -> tuple[Socket, Socket, Socket, Socket]:
+    """(k, λ, R_k, R_k'): R's segment closest to `position` (ties to the lowest index), the
+    fraction on it and its ends.
+
+    Sample Nearest finds the nearest edge, whose nearest point is the true one but where it is a
+    corner, which is also the end of a neighbour on the spline. There the neighbour's fraction
+    decides, not distances (two distances to nearly the same corner differ only to second order,
+    below float32's reach): a neighbour whose nearest point is that corner too ties, and the lower
+    index takes it; one whose nearest point is inside it is nearer, and takes it."""
+    found = tree.node("GeometryNodeSampleNearest", domain="EDGE")
+    tree.feed(found.inputs["Geometry"], segments.rest)
+    tree.feed(found.inputs["Sample Position"], position)
+    first = found.outputs["Index"]
+    start, end = segments.at("start", first), segments.at("end", first)
+    fraction = _fraction(tree, position, start, end)
+    previous, following = segments.neighbours(first)
+    at_start = tree.math("SUBTRACT", 1.0, tree.math("GREATER_THAN", fraction, 0.0))
+    at_end = tree.math("SUBTRACT", 1.0, tree.math("LESS_THAN", fraction, 1.0))
+    other = tree.switch("INT", at_start, tree.switch("INT", at_end, first, following), previous)
+    other_start, other_end = segments.at("start", other), segments.at("end", other)
+    other_fraction = _fraction(tree, position, other_start, other_end)
+    # The neighbour's nearest point is the shared corner: its end (a previous one), its start (a next one).
+    other_at_end = tree.math("SUBTRACT", 1.0, tree.math("LESS_THAN", other_fraction, 1.0))
+    other_at_start = tree.math("SUBTRACT", 1.0, tree.math("GREATER_THAN", other_fraction, 0.0))
+    other_cornered = tree.switch("FLOAT", at_start, other_at_start, other_at_end)
+    take = tree.switch("FLOAT", other_cornered, 1.0, tree.math("LESS_THAN", other, first))
+    return (tree.switch("INT", take, first, other), tree.switch("FLOAT", take, fraction, other_fraction),
+            tree.switch("VECTOR", take, start, other_start), tree.switch("VECTOR", take, end, other_end))
+
+
+def _reach(tree: Tree, rest: Socket, position: Socket, radius: Socket) -> Socket:
+    """Whether `position` may be within the radius of R: nearer than it to R's bounding box (with
+    a margin for rounding). Points beyond move by exactly 0, so the modifier leaves them out."""
+    bounds = tree.node("GeometryNodeBoundBox")
+    tree.feed(bounds.inputs["Geometry"], rest)
+    inside = tree.vector_math("MAXIMUM", tree.vector_math("MINIMUM", position, bounds.outputs["Max"]),
+                              bounds.outputs["Min"])
+    gap = tree.node("ShaderNodeVectorMath", operation="LENGTH")
+    tree.feed(gap.inputs[0], tree.vector_math("SUBTRACT", position, inside))
+    return tree.math("LESS_THAN", gap.outputs["Value"], tree.math("MULTIPLY", radius, 1.0 + 1e-4))
 
 
 def displacement_tree() -> bpy.types.NodeTree:
@@ -185,25 +209,19 @@ def displacement_tree() -> bpy.types.NodeTree:
             tree.socket(name, kind)
         tree.socket("Displacement", "NodeSocketVector", "OUTPUT")
         tree.socket("Usable", "NodeSocketBool", "OUTPUT")
+        tree.socket("Reach", "NodeSocketBool", "OUTPUT")
         inputs = tree.inputs.outputs
         tree.next_column()
         driver = _world(tree, inputs["Driver"], inputs["Driver Matrix"])
         rest = _world(tree, inputs["Rest"], inputs["Rest Matrix"])
         position = inputs["Position"]
+        segments = _Segments(tree, rest, driver)
         tree.next_column()
-        segment = _nearest(tree, rest, position)
+        segment, fraction, start, end = _nearest(tree, segments, position)
         tree.next_column()
-        start, end = _segment_ends(tree, rest, segment)
-        fraction = _fraction(tree, position, start, end)
         p_rest = _point_on(tree, start, end, fraction)
-        ends = tree.node("GeometryNodeInputMeshEdgeVertices")
-        first, second = (_sample(tree, rest, "INT", ends.outputs[name], segment)
-                         for name in ("Vertex Index 1", "Vertex Index 2"))
-        where = tree.node("GeometryNodeInputPosition").outputs[0]
-        driver_start, driver_end = (_sample(tree, driver, "FLOAT_VECTOR", where, index, "POINT")
-                                    for index in (first, second))
-        p_driver = _point_on(tree, driver_start, driver_end, fraction)
-        tree.next_column()
+        carried = _point_on(tree, segments.at("carried at start", segment), segments.at("carried at end", segment),
+                            fraction)
         offset = tree.vector_math("SUBTRACT", position, p_rest)
         length = tree.node("ShaderNodeVectorMath", operation="LENGTH")
         tree.feed(length.inputs[0], offset)
@@ -217,17 +235,27 @@ def displacement_tree() -> bpy.types.NodeTree:
         scaled = tree.scale(offset, tree.math("ADD", grow, 1.0))
         moved = tree.scale(offset, grow)
         tree.next_column()
-        turned = _rotated(tree, scaled, tree.vector_math("SUBTRACT", end, start),
-                          tree.vector_math("SUBTRACT", driver_end, driver_start),
-                          tree.math("MULTIPLY", inputs["Rotation"], f))
-        carried = tree.scale(tree.vector_math("SUBTRACT", p_driver, p_rest), f)
+        # Rotation: (a×v)·sin φ + (a(a·v) − v)·(1 − cos φ), φ = ρ·F·θ (core/wire._rotated).
+        turn = segments.at("turn", segment)
+        size = tree.node("ShaderNodeVectorMath", operation="LENGTH")
+        tree.feed(size.inputs[0], turn)
+        axis = tree.vector_math("NORMALIZE", turn)
+        angle = tree.math("MULTIPLY", tree.math("MULTIPLY", inputs["Rotation"], f), size.outputs["Value"])
+        turned = tree.scale(tree.vector_math("CROSS_PRODUCT", axis, scaled), tree.math("SINE", angle))
+        pulled = tree.vector_math("SUBTRACT", tree.scale(axis, tree.dot(axis, scaled)), scaled)
+        turned = tree.vector_math("MULTIPLY_ADD", pulled,
+                                  _as_vector(tree, tree.math("SUBTRACT", 1.0, tree.math("COSINE", angle))), turned)
+        carried = tree.scale(carried, f)
         total = tree.vector_math("ADD", tree.vector_math("ADD", moved, turned), carried)
         # Nothing at all where F is 0: a point at infinity (x = ∞) moves by 0, not by ∞ · 0.
         total = tree.switch("VECTOR", tree.math("GREATER_THAN", f, 0.0), (0.0, 0.0, 0.0), total)
         tree.next_column()
         outputs = tree.output_node()
         tree.feed(outputs.inputs["Displacement"], total)
-        tree.feed(outputs.inputs["Usable"], _usable(tree, driver, rest))
+        usable = _usable(tree, driver, rest)
+        tree.feed(outputs.inputs["Usable"], usable)
+        reach = tree.math("MULTIPLY", _reach(tree, rest, position, inputs["Radius"]), usable)
+        tree.feed(outputs.inputs["Reach"], reach)
         return tree.tree
 
     return cached({"kind": "wire displacement"}, build)
@@ -248,6 +276,11 @@ def _blend(tree: Tree, moves: list[Socket], locality: Socket) -> Socket:
     for move, share in zip(moves[1:], shares[1:]):
         blended = tree.vector_math("MULTIPLY_ADD", move, _as_vector(tree, share), blended)
     return tree.scale(blended, tree.math("DIVIDE", 1.0, total))
+
+
+def _stored(number: int) -> str:
+    """The hidden attribute wire `number`'s displacement is kept in while several blend."""
+    return f".keyrig_wire_{number}"
 
 
 def modifier_tree(wires: int) -> bpy.types.NodeTree:
@@ -305,7 +338,8 @@ def modifier_tree(wires: int) -> bpy.types.NodeTree:
         world = tree.transform("FunctionNodeTransformPoint", position, to_world.outputs[0])
         tree.next_column()
 
-        moves, usable = [], None
+        moves, usable, reach = [], None, None
+        geometry = inputs["Geometry"]
         for number in range(1, count + 1):
             sources = {}
             for role in ("Wire", "Rest"):
@@ -323,16 +357,35 @@ def modifier_tree(wires: int) -> bpy.types.NodeTree:
                 tree.feed(node.inputs[name], inputs[wire_input(name, number)])
             tree.feed(node.inputs["Position"], world)
             tree.feed(node.inputs["Weight"], inputs[MASK])
-            moves.append(tree.switch("VECTOR", node.outputs["Usable"], (0.0, 0.0, 0.0), node.outputs["Displacement"]))
+            move = tree.switch("VECTOR", node.outputs["Usable"], (0.0, 0.0, 0.0), node.outputs["Displacement"])
+            if count > 1:
+                # Each wire computed only where it reaches, kept in a hidden attribute (0 elsewhere).
+                stored = tree.node("GeometryNodeStoreNamedAttribute", data_type="FLOAT_VECTOR", domain="POINT")
+                tree.feed(stored.inputs["Geometry"], geometry)
+                tree.feed(stored.inputs["Selection"], node.outputs["Reach"])
+                stored.inputs["Name"].default_value = _stored(number)
+                tree.feed(stored.inputs["Value"], move)
+                geometry = stored.outputs["Geometry"]
+                move = _attribute(tree, _stored(number), "FLOAT_VECTOR")
+            moves.append(move)
             usable = node.outputs["Usable"] if usable is None else tree.math("MAXIMUM", usable, node.outputs["Usable"])
+            reach = node.outputs["Reach"] if reach is None else tree.math("MAXIMUM", reach, node.outputs["Reach"])
         tree.next_column()
         total = moves[0] if count == 1 else _blend(tree, moves, inputs[LOCALITY])
         local = tree.transform("FunctionNodeTransformDirection", total, to_object.outputs["Matrix"])
         move = tree.node("GeometryNodeSetPosition")
-        tree.feed(move.inputs["Geometry"], inputs["Geometry"])
+        tree.feed(move.inputs["Geometry"], geometry)
+        # Only points some wire may reach are computed at all: the others would move by 0.
+        tree.feed(move.inputs["Selection"], reach)
         tree.feed(move.inputs["Offset"], tree.scale(local, inputs[STRENGTH]))
+        deformed = move.outputs["Geometry"]
+        for number in range(1, count + 1 if count > 1 else 1):
+            removed = tree.node("GeometryNodeRemoveAttribute")
+            tree.feed(removed.inputs["Geometry"], deformed)
+            removed.inputs["Name"].default_value = _stored(number)
+            deformed = removed.outputs["Geometry"]
         tree.next_column()
-        keep = tree.switch("GEOMETRY", usable, inputs["Geometry"], move.outputs["Geometry"])
+        keep = tree.switch("GEOMETRY", usable, inputs["Geometry"], deformed)
         tree.feed(tree.output_node().inputs["Geometry"], keep)
         return tree.tree
 

@@ -26,11 +26,11 @@ VERTICES = 1_000_000
 SIZE = np.array([2.0, 3.0, 1.0])
 
 
-def _points() -> np.ndarray:
+def random_points() -> np.ndarray:
     return np.random.default_rng(0).uniform(-0.5, 0.5, (VERTICES, 3)) * SIZE
 
 
-def _mesh_object(name: str, points: np.ndarray) -> bpy.types.Object:
+def mesh_object(name: str, points: np.ndarray) -> bpy.types.Object:
     mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(points))
     mesh.attributes["position"].data.foreach_set("vector", points.astype(np.float32).ravel())
@@ -40,7 +40,7 @@ def _mesh_object(name: str, points: np.ndarray) -> bpy.types.Object:
     return obj
 
 
-def _evaluate_after(change) -> float:
+def evaluate_after(change) -> float:
     """The median time of a depsgraph update after `change()`, which tags one control point."""
     depsgraph = bpy.context.evaluated_depsgraph_get()
 
@@ -51,7 +51,7 @@ def _evaluate_after(change) -> float:
     return median_seconds(step, repeat=7)
 
 
-def _native(obj: bpy.types.Object, points_per_axis: int) -> float:
+def native_lattice(obj: bpy.types.Object, points_per_axis: int) -> float:
     lattice = bpy.data.lattices.new("Native")
     lattice.points_u = lattice.points_v = lattice.points_w = points_per_axis
     holder = bpy.data.objects.new("Native", lattice)
@@ -64,7 +64,7 @@ def _native(obj: bpy.types.Object, points_per_axis: int) -> float:
         lattice.points[0].co_deform.x += 1e-4
         lattice.update_tag()
 
-    seconds = _evaluate_after(nudge)
+    seconds = evaluate_after(nudge)
     obj.modifiers.remove(modifier)
     return seconds
 
@@ -78,7 +78,7 @@ def _keyrig(keyrig, obj: bpy.types.Object, count: int) -> float:
         cage.data.vertices[0].co.x += 1e-4
         cage.data.update()
 
-    return _evaluate_after(nudge)
+    return evaluate_after(nudge)
 
 
 def pygem_ffd(points: np.ndarray, origin: np.ndarray, lengths: np.ndarray, displacements: np.ndarray) -> np.ndarray:
@@ -138,12 +138,12 @@ def _bake(keyrig, obj: bpy.types.Object, points: np.ndarray) -> None:
 def run() -> None:
     keyrig = installed_keyrig()
     bpy.ops.wm.read_homefile(use_empty=True)
-    points = _points()
+    points = random_points()
     print(f"FFD modifier, {VERTICES:,} vertices, re-evaluation after moving one point, median of 7")
     for count in (2, 4, 6):
         bpy.ops.wm.read_homefile(use_empty=True)
-        obj = _mesh_object("Mesh", points)
-        native = _native(obj, count)
+        obj = mesh_object("Mesh", points)
+        native = native_lattice(obj, count)
         print_ratio(f"Blender's Lattice modifier, {count}^3 points", native, "native", native)
         seconds = _keyrig(keyrig, obj, count)
         print_ratio(f"KeyRig FFD (Bernstein), {count}^3 points", seconds, "native", native,

@@ -18,7 +18,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from bench_ffd import SIZE, _mesh_object
+from bench_ffd import SIZE, mesh_object
 from installed import keyrig as installed_keyrig
 from timing import medians_in_turn, print_ratio
 
@@ -30,7 +30,7 @@ def _parts() -> list[bpy.types.Object]:
     rng = np.random.default_rng(1)
     parts = []
     for index in range(OBJECTS):
-        obj = _mesh_object(f"Part{index}", rng.uniform(-0.5, 0.5, (VERTICES, 3)) * SIZE / 4)
+        obj = mesh_object(f"Part{index}", rng.uniform(-0.5, 0.5, (VERTICES, 3)) * SIZE / 4)
         obj.location = ((index % 5 - 2) * 0.5 * SIZE[0] / 2, (index // 5 - 0.5) * SIZE[1] / 2, 0.0)
         parts.append(obj)
     bpy.context.view_layer.update()
@@ -95,7 +95,7 @@ def _outside(keyrig) -> dict[str, float]:
     """Clamp and Falloff on 1M vertices, a third of them beyond the box's +x face: two FFDs on
     one mesh, shown in turn."""
     points = np.random.default_rng(2).uniform(-0.5, 0.5, (1_000_000, 3)) * SIZE
-    obj = _mesh_object("Mesh", points)
+    obj = mesh_object("Mesh", points)
     box = dict(box_origin=(-0.5 * SIZE[0], -0.5 * SIZE[1], -0.5 * SIZE[2]), box_size=(SIZE[0] * 2 / 3, SIZE[1], SIZE[2]))
     cases = {}
     for outside in ("CLAMP", "FALLOFF"):
@@ -135,7 +135,7 @@ def _curves_and_mesh(keyrig) -> dict[str, float]:
     curves.attributes["position"].data.foreach_set("vector", points.astype(np.float32).ravel())
     hair = bpy.data.objects.new("Hair", curves)
     bpy.context.scene.collection.objects.link(hair)
-    mesh = _mesh_object("Mesh", points)
+    mesh = mesh_object("Mesh", points)
     cases = {}
     for obj in (hair, mesh):
         assert bpy.ops.keyrig.ffd_add(target=obj.name, resolution=(4, 4, 4)) == {"FINISHED"}
