@@ -63,7 +63,7 @@ demo: build
 # go stale; tools/small_png.py keeps each to tens of kilobytes.
 pictures: demo
 	$(PY) tools/small_png.py --width 1200 out/basis-functions.png out/interpolators.png out/retiming.png out/spatial-paths.png docs/images/
-	$(PY) tools/small_png.py --width 1200 --photo out/ffd.png out/ffd-character.png docs/images/
+	$(PY) tools/small_png.py --width 1200 --photo out/ffd.png out/ffd-character.png out/wire.png docs/images/
 
 test: venv
 	$(PY) -m pytest $(PYTEST_ARGS)

@@ -37,3 +37,23 @@ def test_the_character_is_squashed_through_one_shared_cage_by_its_bone(keyrig, s
     assert heights(hat).max() < 0.8 * heights(rest["Hat"]).max()
     body = bpy.data.objects["Squashed Body"]
     assert heights(body).min() > -0.02  # the feet stay on the floor, within 2 cm (a Bernstein cage is global)
+
+
+def test_the_wire_face_raises_its_brow_and_smiles_through_two_wires(keyrig, scene) -> None:
+    from wire_face import PLACES, build_wire_scene
+
+    faces = build_wire_scene(keyrig)
+    bpy.context.window.scene = faces
+    wired, rest = bpy.data.objects["Wired Head"], bpy.data.objects["Rest Head"]
+    (modifier,) = keyrig.wire_rig.wire_modifiers(wired)
+    assert [binding.curve.name for binding in keyrig.wire_rig.bindings(modifier)] == ["Brow Wire", "Lip Wire"]
+
+    def points(obj):
+        mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+        return np.array([obj.matrix_world @ vertex.co for vertex in mesh.vertices])
+
+    moved, still = points(wired), points(rest) + (PLACES["Wired"] - PLACES["Rest"], 0.0, 0.0)
+    rise = moved[:, 2] - still[:, 2]
+    assert rise.max() > 0.1  # the brow and the mouth corners go up
+    back = still[:, 1] > 0.0
+    np.testing.assert_allclose(moved[back], still[back], atol=1e-5)  # the back of the head is beyond both wires
