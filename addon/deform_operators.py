@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import bpy
+import numpy as np
 from bpy.props import StringProperty
 
 from . import ffd_geometry
@@ -86,6 +87,20 @@ def own_data(obj: bpy.types.Object) -> str:
         return ""
     obj.data = data.copy()
     return f"; '{obj.name}' now has its own copy of the shared {ffd_geometry.kind(obj)} '{data.name}'"
+
+
+def write_shape_key(obj: bpy.types.Object, name: str, positions, keep_modifier: bool) -> str:
+    """A new shape key `name` on the object's basis holding `positions` (a Basis made first when it
+    has none), at value 0 when the deformer stays (so it is not doubled), else 1; the report's
+    note about copied data, or ""."""
+    note = own_data(obj)
+    if obj.data.shape_keys is None:
+        obj.shape_key_add(name="Basis", from_mix=False)
+    key = obj.shape_key_add(name=name, from_mix=False)
+    key.points.foreach_set("co", np.asarray(positions, np.float32).ravel())
+    key.value = 0.0 if keep_modifier else 1.0
+    obj.data.update()
+    return note
 
 
 class ReportingOperator(TargetProperties):

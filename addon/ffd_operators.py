@@ -37,6 +37,7 @@ from .deform_operators import (
     own_data,
     plural,
     selected,
+    write_shape_key,
 )
 from .core import ffd, presets
 
@@ -788,15 +789,9 @@ class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
         results = self.baked(context, shape_key=True)
         notes = ""
         for rig, positions in results:
-            notes += own_data(rig.obj)
-            if rig.obj.data.shape_keys is None:
-                rig.obj.shape_key_add(name="Basis", from_mix=False)
-            key = rig.obj.shape_key_add(name=self.name, from_mix=False)
-            key.points.foreach_set("co", np.asarray(positions, np.float32).ravel())
-            key.value = 0.0 if self.keep_modifier else 1.0
+            notes += write_shape_key(rig.obj, self.name, positions, self.keep_modifier)
             if not self.keep_modifier:
                 ffd_rig.remove_rig(rig)
-            rig.obj.data.update()
         if not self.keep_modifier:
             keep_targets_active(context, [rig.obj for rig, _ in results])
         names = ", ".join(f"'{rig.obj.name}'" for rig, _ in results)

@@ -29,6 +29,7 @@ from .deform_operators import (
     own_data,
     plural,
     selected,
+    write_shape_key,
 )
 
 #: Object types that can drive a wire: legacy curves and Curves (hair).
@@ -384,13 +385,7 @@ class KEYRIG_OT_wire_bake_shape_key(_BakeOperator, bpy.types.Operator):
         results = self.baked(context, shape_key=True)
         notes = ""
         for obj, _, positions in results:
-            notes += own_data(obj)
-            if obj.data.shape_keys is None:
-                obj.shape_key_add(name="Basis", from_mix=False)
-            key = obj.shape_key_add(name=self.name, from_mix=False)
-            key.points.foreach_set("co", np.asarray(positions, np.float32).ravel())
-            key.value = 0.0 if self.keep_modifier else 1.0
-            obj.data.update()
+            notes += write_shape_key(obj, self.name, positions, self.keep_modifier)
         if not self.keep_modifier:
             self.finish(context, results)
         names = ", ".join(f"'{obj.name}'" for obj, _, _ in results)

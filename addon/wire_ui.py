@@ -91,7 +91,6 @@ class KEYRIG_PT_view_3d_wire(bpy.types.Panel):
     bl_category = sidebar.CATEGORY
     bl_label = "Wire"
     bl_parent_id = sidebar.KEYRIG_PT_view_3d.__name__
-    bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout

@@ -75,6 +75,25 @@ def suzanne(context: bpy.types.Context) -> None:
         polygon.use_smooth = True
 
 
+def face_and_brow(context: bpy.types.Context) -> None:
+    """A wavy sheet "Face" and a POLY curve "Brow" over it, both selected, the curve active: ready
+    for Add Wire."""
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=60, y_subdivisions=60, size=4.0)
+    face = context.view_layer.objects.active
+    face.name = "Face"
+    curve = bpy.data.curves.new("Brow", "CURVE")
+    curve.dimensions = "3D"
+    spline = curve.splines.new("POLY")
+    spline.points.add(3)
+    for point, x in zip(spline.points, (-1.5, -0.5, 0.5, 1.5)):
+        point.co = (x, 0.2 * x * x - 0.3, 0.05, 1.0)
+    brow = bpy.data.objects.new("Brow", curve)
+    context.scene.collection.objects.link(brow)
+    face.select_set(True)
+    brow.select_set(True)
+    context.view_layer.objects.active = brow
+
+
 SHOTS = [
     Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
          "keyrig.interpolate", dict(mode="TCB", tension=0.3, bias=-0.3)),
@@ -85,4 +104,5 @@ SHOTS = [
     Shot("dope-sheet-retime-fps", "DOPESHEET_EDITOR", bouncing_ball,
          "keyrig.retime_fps", dict(fps_to=30.0)),
     Shot("view-3d-ffd", "VIEW_3D", suzanne, "keyrig.ffd_add", dict(resolution=(3, 4, 5), basis="BERNSTEIN")),
+    Shot("view-3d-wire", "VIEW_3D", face_and_brow, "keyrig.wire_add", dict(radius=0.6, scale=1.2)),
 ]

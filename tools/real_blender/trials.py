@@ -18,7 +18,7 @@ from driving import (
     last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, type_into, window,
     xdotool,
 )
-from shots import Shot, suzanne
+from shots import Shot, face_and_brow, suzanne
 
 
 def keyed_cube(context: bpy.types.Context) -> None:
@@ -389,6 +389,17 @@ def presets_trial(out: Path) -> Iterator[float]:
           "its confirmation (preset-*-dialog.png)")
 
 
+def menu_search(editor: str, text: str) -> Iterator[float]:
+    """F3's menu search, invoked as its key map item does (under Xvfb 5.2 did not always take the
+    F3 key itself), then typed into and confirmed as a user does."""
+    with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region_of(editor, "WINDOW")):
+        bpy.ops.wm.search_menu("INVOKE_DEFAULT")
+    yield 1.0
+    xdotool("type", "--delay", 40, text)
+    yield 1.0
+    xdotool("key", "Return")
+
+
 def ffd_trial(out: Path) -> Iterator[float]:
     """F3 finds Add FFD, which goes before the Subdivision; Tab into the cage and G moves the mesh;
     the Vertex Group menu masks it; each FFD button (Set Resolution… through its dialog) then runs,
@@ -403,14 +414,7 @@ def ffd_trial(out: Path) -> Iterator[float]:
     rest = suzanne_state()
     xdotool("mousemove", *middle)
     yield EVENTS
-    # F3's menu search, invoked as its key map item does (under Xvfb 5.2 did not always take the
-    # F3 key itself), then typed into and confirmed as a user does.
-    with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region_of(editor, "WINDOW")):
-        bpy.ops.wm.search_menu("INVOKE_DEFAULT")
-    yield 1.0
-    xdotool("type", "--delay", 40, "add ffd")
-    yield 1.0
-    xdotool("key", "Return")
+    yield from menu_search(editor, "add ffd")
     yield from settled(lambda: suzanne_state()[0] != rest[0])  # checked below, with what ran
     added = suzanne_state()
     if last_operator().bl_idname != "KEYRIG_OT_ffd_add" or added[0] != ("KeyRig FFD", "Subdivision"):
@@ -576,5 +580,79 @@ def shared_cage_trial(out: Path) -> Iterator[float]:
     print(f"keyrig-gui: Set Box… opened at the cage's box and widened it ({before[0]} → {after[0]}); undone and redone")
 
 
+def wire_state() -> tuple:
+    """The Face's modifiers, how far its evaluated vertices are from its own (rounded), and the
+    Brow curve's mode."""
+    face = bpy.data.objects["Face"]
+    mesh = face.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    shown = np.array([vertex.co for vertex in mesh.vertices])
+    own = np.array([vertex.co for vertex in face.data.vertices])
+    return (tuple(modifier.name for modifier in face.modifiers), round(float(np.abs(shown - own).max()), 4),
+            bpy.data.objects["Brow"].mode)
+
+
+def wire_trial(out: Path) -> Iterator[float]:
+    """F3 finds Add Wire, which binds the active curve to the selected Face; Tab into the curve and
+    G moves its points, and the Face follows live; the Wire panel's Reset rebinds it (the Face at
+    rest again), and Remove takes the wire off, each undone and redone."""
+    editor = "VIEW_3D"
+    yield from open_shot(Shot("wire-trial", editor, face_and_brow), maximized=False)
+    left, top, right, bottom = screen_box(region_of(editor, "WINDOW"))
+    middle = ((left + right) // 2, (top + bottom) // 2)
+    rest = wire_state()
+    xdotool("mousemove", *middle)
+    yield EVENTS
+    yield from menu_search(editor, "add wire")
+    yield from settled(lambda: wire_state()[0] != rest[0])
+    added = wire_state()
+    if last_operator().bl_idname != "KEYRIG_OT_wire_add" or added[:2] != (("KeyRig Wire",), 0.0):
+        raise RuntimeError(f"F3 \"add wire\" ran {last_operator().bl_idname}, leaving {added}")
+    if bpy.context.view_layer.objects.active != bpy.data.objects["Face"]:
+        raise RuntimeError(f"after Add Wire the active object is {bpy.context.view_layer.objects.active}")
+    yield from undone_and_redone("Add Wire from F3", wire_state, rest, added)
+    print("keyrig-gui: F3 found Add Wire; the Face has a KeyRig Wire and is active; undone and redone")
+    # The curve active (as a click in the Outliner makes it), Tab, select every point, G, click, Tab.
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj.name == "Brow")
+    bpy.context.view_layer.objects.active = bpy.data.objects["Brow"]
+    xdotool("mousemove", *middle)
+    yield EVENTS
+    for keys in ("Tab", "a", "g"):
+        xdotool("key", keys)
+        yield EVENTS
+    for step in range(1, 7):
+        xdotool("mousemove", middle[0], middle[1] - 12 * step)
+        yield 0.1
+    xdotool("click", 1)
+    yield EVENTS
+    xdotool("key", "Tab")
+    yield from settled(lambda: wire_state()[2] == "OBJECT" and wire_state()[1] > 0.0)
+    moved = wire_state()
+    if moved[1] == 0.0:
+        raise RuntimeError(f"grabbing the curve's points left the Face at rest ({moved})")
+    print(f"keyrig-gui: G on the curve in Edit Mode moved the Face by up to {moved[1]}")
+    capture(out / "wire-trial.png")
+    face = bpy.data.objects["Face"]
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj == face)
+    bpy.context.view_layer.objects.active = face
+    yield from redrawn(editor)
+    # The modifier's own Reset and Remove, side by side below its wires (a wire's row has its own,
+    # with wire=1, as icons at its right).
+    for x, name, wanted in zip(columns(editor, "UI"), ("wire_reset", "wire_remove"),
+                               (lambda state: state[1] == 0.0 and state[0] == ("KeyRig Wire",),
+                                lambda state: state[0] == ())):
+        before = wire_state()
+        found = yield from find_buttons(editor, "UI", lambda command: command.startswith(
+            f"bpy.ops.keyrig.{name}(") and "wire=1" not in command, 1, x=x)
+        yield from click(*next(iter(found.values())))
+        yield from settled(lambda: wire_state() != before)
+        after = wire_state()
+        if not wanted(after) or last_operator().bl_idname != f"KEYRIG_OT_{name}":
+            raise RuntimeError(f"the panel's {name} button ran {last_operator().bl_idname}, leaving {after}")
+        yield from undone_and_redone(f"the panel's {name}", wire_state, before, after)
+        print(f"keyrig-gui: the Wire panel's {name} button ran ({before} → {after}); undone and redone")
+
+
 TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, presets_trial, ffd_trial,
-          shared_cage_trial)
+          shared_cage_trial, wire_trial)
