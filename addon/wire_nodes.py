@@ -268,7 +268,10 @@ def _blend(tree: Tree, moves: list[Socket], locality: Socket) -> Socket:
         length = tree.node("ShaderNodeVectorMath", operation="LENGTH")
         tree.feed(length.inputs[0], move)
         size = length.outputs["Value"]
-        shares.append(tree.math("MULTIPLY", tree.math("POWER", size, locality), tree.math("GREATER_THAN", size, 0.0)))
+        # |Δ|^1 is |Δ| itself: the default locality skips the power (a Switch on one value
+        # evaluates only the branch it passes on).
+        powered = tree.switch("FLOAT", tree.math("COMPARE", locality, 1.0, 0.0), tree.math("POWER", size, locality), size)
+        shares.append(tree.math("MULTIPLY", powered, tree.math("GREATER_THAN", size, 0.0)))
     total = shares[0]
     for share in shares[1:]:
         total = tree.math("ADD", total, share)
