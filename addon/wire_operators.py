@@ -85,8 +85,10 @@ def check_polyline(curve: bpy.types.Object, mesh: bpy.types.Mesh) -> None:
 
 
 class _WireSettings:
+    # Not remembered: Add Wire starts at a share of each new curve's size.
     radius: FloatProperty(
         name="Radius", default=1.0, min=0.0, soft_min=0.001, subtype="DISTANCE", unit="LENGTH",
+        options={"SKIP_SAVE"},
         description="How far from the wire points are moved, in world units: the falloff "
         "(1 − x²)² reaches 0 there",
     )
@@ -103,14 +105,15 @@ class KEYRIG_OT_wire_add(_WireSettings, ReportingOperator, bpy.types.Operator):
     bl_idname = "keyrig.wire_add"
     bl_label = "Add Wire"
 
-    curve: StringProperty(name="Curve", description="The wire's curve object, by name; empty: the "
-                          "active object when it is a curve, else the selected curve")
+    curve: StringProperty(name="Curve", options={"SKIP_SAVE"},
+                          description="The wire's curve object, by name; empty: the active object when it "
+                          "is a curve, else the selected curve")
     locality: FloatProperty(
         name="Locality", default=1.0, min=0.0, soft_max=10.0,
         description="How wires meeting on an object share a point: each wire's displacement "
         "weighs as its length to this power (0: an even average)",
     )
-    vertex_group: StringProperty(name="Vertex Group",
+    vertex_group: StringProperty(name="Vertex Group", options={"SKIP_SAVE"},
                                  description="Deform only by this vertex group's weights (empty: all vertices)")
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
@@ -126,7 +129,8 @@ class KEYRIG_OT_wire_add(_WireSettings, ReportingOperator, bpy.types.Operator):
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
         layout.use_property_split = True
-        for name in ("curve", "radius", "scale", "rotation", "locality"):
+        layout.prop_search(self, "curve", context.scene, "objects", icon="CURVE_DATA")
+        for name in ("radius", "scale", "rotation", "locality"):
             layout.prop(self, name)
         active = context.active_object
         if active is not None and active.type == "MESH":
@@ -146,6 +150,7 @@ class KEYRIG_OT_wire_add(_WireSettings, ReportingOperator, bpy.types.Operator):
         finally:
             bpy.data.meshes.remove(mesh)
         rest = wire_rig.new_rest(context, curve)
+        self.curve = curve.name  # the redo panel shows it, and a redo binds the same curve
         for target in targets:
             modifier = wire_rig.find_modifier(target)
             if modifier is None:

@@ -63,8 +63,9 @@ def _draw_modifier(layout: bpy.types.UILayout, obj: bpy.types.Object, modifier: 
     node_inputs.draw(column, modifier, ids[wire_nodes.STRENGTH], text="Strength", slider=True)
     group = wire_rig.vertex_group(modifier)
     split = column.split(factor=0.4)
-    split.alignment = "RIGHT"
-    split.label(text="Vertex Group")
+    name = split.row()
+    name.alignment = "RIGHT"
+    name.label(text="Vertex Group")
     split.label(text=group or "All Vertices", icon="GROUP_VERTEX")
     row = box.row(align=True)
     _button(row, KEYRIG_OT_wire_reset, obj, text="Reset All" if len(wires) > 1 else "Reset", icon="LOOP_BACK")
@@ -102,7 +103,9 @@ class KEYRIG_PT_view_3d_wire(bpy.types.Panel):
                 _draw_modifier(layout, obj, modifier)
         box = layout.box()
         box.label(text="New Wire", icon="ADD")
-        box.label(text="Select the objects, then the curve (active)")
+        hint = box.column(align=True)
+        hint.label(text="Select the objects to deform,")
+        hint.label(text="then the curve (it is active)")
         box.operator(KEYRIG_OT_wire_add.bl_idname, icon="MOD_CURVE")
 
 
