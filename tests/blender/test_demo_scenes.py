@@ -53,7 +53,11 @@ def test_the_wire_face_raises_its_brow_and_smiles_through_two_wires(keyrig, scen
         return np.array([obj.matrix_world @ vertex.co for vertex in mesh.vertices])
 
     moved, still = points(wired), points(rest) + (PLACES["Wired"] - PLACES["Rest"], 0.0, 0.0)
-    rise = moved[:, 2] - still[:, 2]
-    assert rise.max() > 0.1  # the brow and the mouth corners go up
-    back = still[:, 1] > 0.0
-    np.testing.assert_allclose(moved[back], still[back], atol=1e-5)  # the back of the head is beyond both wires
+    assert moved[:, 2].max() > still[:, 2].max() - 1e-4  # nothing sinks out of the top
+    front = [points[points[:, 1] < -0.4] for points in (moved, still)]
+    assert front[0][:, 2].mean() > front[1][:, 2].mean() + 0.002  # the brow and the mouth corners go up
+    # The back of the head is beyond both wires. Compared as sets of points: before 4.5 the
+    # subdivision under the wire numbers its vertices otherwise than the rest head's.
+    back = [points[points[:, 1] > 0.0] for points in (moved, still)]
+    back = [points[np.lexsort(np.round(points, 4).T[::-1])] for points in back]
+    np.testing.assert_allclose(back[0], back[1], atol=1e-5)
