@@ -11,7 +11,7 @@ from collections.abc import Iterable
 
 import bpy
 import numpy as np
-from bpy.props import StringProperty
+from bpy.props import BoolProperty, StringProperty
 
 from . import ffd_geometry
 
@@ -87,6 +87,20 @@ def own_data(obj: bpy.types.Object) -> str:
         return ""
     obj.data = data.copy()
     return f"; '{obj.name}' now has its own copy of the shared {ffd_geometry.kind(obj)} '{data.name}'"
+
+
+class ShapeKeyOptions:
+    """Bake to Shape Key's own option, beside each deformer's ``name`` for the new key."""
+
+    keep_modifier: BoolProperty(
+        name="Keep Modifier", default=False,
+        description="Keep the deformer (the new key then starts at value 0, so the deformation is "
+        "not doubled)",
+    )
+
+    def check_name(self) -> None:
+        if not self.name.strip():
+            raise Refusal("The shape key needs a name")
 
 
 def write_shape_key(obj: bpy.types.Object, name: str, positions, keep_modifier: bool) -> str:

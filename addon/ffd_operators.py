@@ -31,6 +31,7 @@ from . import ffd_geometry, ffd_nodes, ffd_rig, preset_library
 from .deform_operators import (
     Refusal,
     ReportingOperator,
+    ShapeKeyOptions,
     check_data_editable,
     check_editable,
     keep_targets_active,
@@ -770,22 +771,16 @@ class KEYRIG_OT_ffd_apply(_BakeOperator, bpy.types.Operator):
         return f"Applied the FFD to {names}{notes}"
 
 
-class KEYRIG_OT_ffd_bake_shape_key(_BakeOperator, bpy.types.Operator):
+class KEYRIG_OT_ffd_bake_shape_key(ShapeKeyOptions, _BakeOperator, bpy.types.Operator):
     """Bake the FFD's deformation into a new shape key (on the basis shape)"""
 
     bl_idname = "keyrig.ffd_bake_shape_key"
     bl_label = "Bake FFD to Shape Key"
 
     name: StringProperty(name="Name", default="KeyRig FFD", description="The new shape key's name")
-    keep_modifier: BoolProperty(
-        name="Keep Modifier", default=False,
-        description="Keep the modifier and its cage (the new key then starts at value 0, so the "
-        "deformation is not doubled)",
-    )
 
     def run(self, context: bpy.types.Context) -> str:
-        if not self.name.strip():
-            raise Refusal("The shape key needs a name")
+        self.check_name()
         results = self.baked(context, shape_key=True)
         notes = ""
         for rig, positions in results:

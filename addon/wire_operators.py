@@ -16,12 +16,13 @@ import math
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
+from bpy.props import FloatProperty, IntProperty, StringProperty
 
 from . import ffd_geometry, ffd_rig, wire_nodes, wire_rig
 from .deform_operators import (
     Refusal,
     ReportingOperator,
+    ShapeKeyOptions,
     check_data_editable,
     check_editable,
     keep_targets_active,
@@ -371,22 +372,16 @@ class KEYRIG_OT_wire_apply(_BakeOperator, bpy.types.Operator):
         return f"Applied the wires of {names}{notes}"
 
 
-class KEYRIG_OT_wire_bake_shape_key(_BakeOperator, bpy.types.Operator):
+class KEYRIG_OT_wire_bake_shape_key(ShapeKeyOptions, _BakeOperator, bpy.types.Operator):
     """Bake the wires' deformation into a new shape key (on the basis shape)"""
 
     bl_idname = "keyrig.wire_bake_shape_key"
     bl_label = "Bake Wire to Shape Key"
 
     name: StringProperty(name="Name", default="KeyRig Wire", description="The new shape key's name")
-    keep_modifier: BoolProperty(
-        name="Keep Modifier", default=False,
-        description="Keep the modifier and the wires (the new key then starts at value 0, so the "
-        "deformation is not doubled)",
-    )
 
     def run(self, context: bpy.types.Context) -> str:
-        if not self.name.strip():
-            raise Refusal("The shape key needs a name")
+        self.check_name()
         results = self.baked(context, shape_key=True)
         notes = ""
         for obj, _, positions in results:
