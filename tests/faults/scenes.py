@@ -524,6 +524,7 @@ def nan_vertex(work: Path) -> None:
     points[4] = np.nan
     points[9] = np.inf
     mesh.vertices.foreach_set("co", points)
+    mesh.update()  # Blender 4.2 re-evaluates the object only when told; later versions see it anyway
 
 
 def huge_mesh_coordinates(work: Path) -> None:
