@@ -382,7 +382,7 @@ def modifier_tree(wires: int) -> bpy.types.NodeTree:
         tree.feed(move.inputs["Selection"], reach)
         tree.feed(move.inputs["Offset"], tree.scale(local, inputs[STRENGTH]))
         deformed = move.outputs["Geometry"]
-        for number in range(1, count + 1 if count > 1 else 1):
+        for number in range(1, count + 1) if count > 1 else ():  # a single wire stores nothing
             removed = tree.node("GeometryNodeRemoveAttribute")
             tree.feed(removed.inputs["Geometry"], deformed)
             removed.inputs["Name"].default_value = _stored(number)

@@ -148,9 +148,10 @@ class KEYRIG_OT_wire_add(_WireSettings, ReportingOperator, bpy.types.Operator):
         mesh = wire_rig.read_polyline(context, curve)
         try:
             check_polyline(curve, mesh)
-        finally:
+        except Refusal:
             bpy.data.meshes.remove(mesh)
-        rest = wire_rig.new_rest(context, curve)
+            raise
+        rest = wire_rig.new_rest(context, curve, mesh)
         self.curve = curve.name  # the redo panel shows it, and a redo binds the same curve
         for target in targets:
             modifier = wire_rig.find_modifier(target)
@@ -252,28 +253,36 @@ class KEYRIG_OT_wire_reset(_WireOperator, bpy.types.Operator):
 
     def run(self, context: bpy.types.Context) -> str:
         work = self.work(context)
-        for obj, modifier, numbers in work:
-            check_editable(obj)
-            wires = wire_rig.bindings(modifier)
-            for number in numbers:
-                curve = wires[number - 1].curve
-                if curve is None or curve.type not in DRIVERS:
-                    raise Refusal(f"The wire {number} of '{obj.name}' has no curve to rebind to: remove it")
-                mesh = wire_rig.read_polyline(context, curve)
-                try:
-                    check_polyline(curve, mesh)
-                finally:
-                    bpy.data.meshes.remove(mesh)
-        done = set()
+        readings: dict[bpy.types.Object, bpy.types.Mesh] = {}  # each curve read once, checked before any change
+        try:
+            for obj, modifier, numbers in work:
+                check_editable(obj)
+                wires = wire_rig.bindings(modifier)
+                for number in numbers:
+                    curve = wires[number - 1].curve
+                    if curve is None or curve.type not in DRIVERS:
+                        raise Refusal(f"The wire {number} of '{obj.name}' has no curve to rebind to: remove it")
+                    if curve not in readings:
+                        readings[curve] = wire_rig.read_polyline(context, curve)
+                        check_polyline(curve, readings[curve])
+        except Refusal:
+            for mesh in readings.values():
+                bpy.data.meshes.remove(mesh)
+            raise
+        done, unused = set(), dict(readings)
         for obj, modifier, numbers in work:
             wires = wire_rig.bindings(modifier)
             for number in numbers:
                 binding = wires[number - 1]
+                if binding.rest is not None and binding.rest.name in done:
+                    continue
+                # A curve's reading serves its first rest; another rest of it gets a copy.
+                mesh = unused.pop(binding.curve, None) or readings[binding.curve].copy()
                 if binding.rest is None or binding.rest.type != "MESH":
-                    binding.rest = wire_rig.new_rest(context, binding.curve)
-                if binding.rest.name not in done:
-                    wire_rig.rebind(context, binding.rest, binding.curve)
-                    done.add(binding.rest.name)
+                    binding.rest = wire_rig.new_rest(context, binding.curve, mesh)
+                else:
+                    wire_rig.rebind(binding.rest, binding.curve, mesh)
+                done.add(binding.rest.name)
             wire_rig.write(modifier, wires, wire_rig.locality(modifier))
         keep_targets_active(context, [obj for obj, _, _ in work])
         names = ", ".join(f"'{obj.name}'" for obj, _, _ in work)

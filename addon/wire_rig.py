@@ -183,9 +183,9 @@ def match_transform(rest: bpy.types.Object, curve: bpy.types.Object) -> None:
         setattr(rest, name, value if isinstance(value, str) else tuple(value))
 
 
-def new_rest(context: bpy.types.Context, curve: bpy.types.Object) -> bpy.types.Object:
-    """The rest object of `curve` as it is now, beside it in its collections and hidden."""
-    mesh = read_polyline(context, curve)
+def new_rest(context: bpy.types.Context, curve: bpy.types.Object, mesh: bpy.types.Mesh) -> bpy.types.Object:
+    """The rest object of `curve` as it is now, its `mesh` read_polyline's reading of it: beside the
+    curve in its collections, and hidden."""
     mesh.name = curve.name + REST_SUFFIX
     rest = bpy.data.objects.new(curve.name + REST_SUFFIX, mesh)
     for collection in curve.users_collection or (context.scene.collection,):
@@ -197,10 +197,10 @@ def new_rest(context: bpy.types.Context, curve: bpy.types.Object) -> bpy.types.O
     return rest
 
 
-def rebind(context: bpy.types.Context, rest: bpy.types.Object, curve: bpy.types.Object) -> None:
-    """Make `rest` the curve's shape and place as they are now (Reset)."""
+def rebind(rest: bpy.types.Object, curve: bpy.types.Object, mesh: bpy.types.Mesh) -> None:
+    """Make `rest` the curve's shape and place as they are now (Reset), `mesh` read_polyline's
+    reading of the curve."""
     old = rest.data
-    mesh = read_polyline(context, curve)
     mesh.name = old.name
     rest.data = mesh
     if old.users == 0:

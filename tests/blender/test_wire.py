@@ -331,6 +331,23 @@ def test_reset_rebinds_to_the_current_shape(keyrig, scene, run):
     np.testing.assert_array_equal(evaluated(obj), original(obj))
 
 
+def test_reset_rebinds_two_objects_bound_to_one_curve_at_different_times(keyrig, scene, run):
+    face, cheek = sheet("Face"), sheet("Cheek", seed=1)
+    curve = curve_object(kind="BEZIER")
+    bind(run, [face], curve)
+    move_points(curve, BEND)
+    bind(run, [cheek], curve)
+    move_points(curve, [(0.0, 0.1, 0.1)] * 4)
+    rests = {curve_rest(keyrig, obj) for obj in (face, cheek)}
+    assert len(rests) == 2 and all(np.abs(evaluated(obj) - original(obj)).max() > 0.01 for obj in (face, cheek))
+    select(face, cheek)
+    result, message = run("wire_reset")
+    assert result == {"FINISHED"} and "Rebound 2 wires" in message, message
+    for obj in (face, cheek):
+        np.testing.assert_array_equal(evaluated(obj), original(obj))
+    assert curve_rest(keyrig, face).data != curve_rest(keyrig, cheek).data
+
+
 def test_apply_and_bake_write_the_deformation_and_remove_the_wire(keyrig, scene, run):
     obj = sheet()
     curve = curve_object(kind="BEZIER")
