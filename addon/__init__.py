@@ -8,10 +8,10 @@ import importlib
 from . import (
     anim_data, ffd_geometry, ffd_groups, ffd_nodes, ffd_operators, ffd_rig, ffd_ui, interpolate, interpolate_ui, keymap,
     location_paths, node_builder, node_inputs, outcome, pipeline, pipeline_job, preset_library, retime, retime_ui,
-    rotation_keys, sidebar, wire_nodes, wire_operators, wire_rig, wire_ui,
+    rotation_keys, sidebar, trails, wire_nodes, wire_operators, wire_rig, wire_ui,
 )
 from .core import (
-    arrays, basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, spatial, timing, wire,
+    arrays, basis, checks, ffd, interpolation, joins, pipeline as core_pipeline, presets, rotation, spatial, timing, trail, wire,
 )
 
 if "_RELOAD_ORDER" in locals():
@@ -21,8 +21,8 @@ if "_RELOAD_ORDER" in locals():
         importlib.reload(_module)
 
 _RELOAD_ORDER = (
-    arrays, basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial, wire,
-    anim_data, outcome, sidebar, preset_library, rotation_keys, location_paths, interpolate, interpolate_ui,
+    arrays, basis, checks, ffd, interpolation, joins, timing, presets, core_pipeline, rotation, spatial, trail, wire,
+    anim_data, outcome, sidebar, preset_library, rotation_keys, location_paths, trails, interpolate, interpolate_ui,
     retime, retime_ui, node_inputs, ffd_groups, node_builder, ffd_geometry, ffd_nodes, ffd_rig, ffd_operators, ffd_ui,
     wire_nodes, wire_rig, wire_operators, wire_ui, keymap, pipeline_job, pipeline,
 )

@@ -1,0 +1,215 @@
+"""Motion trails: the path the keys make, from core.trail's forward kinematics, equals Blender's own
+world positions (object ``matrix_world``, pose bone head in world space after ``frame_set``) at
+every frame of a 250-frame range, for every rotation mode, through rotated, non-uniformly scaled
+and animated parents; chains the keys alone do not give are stepped and still match."""
+
+from __future__ import annotations
+
+import importlib
+import random
+
+import bpy
+import numpy as np
+import pytest
+
+FRAMES = np.arange(1.0, 251.0)
+MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "QUATERNION", "AXIS_ANGLE")
+
+
+@pytest.fixture
+def trails(keyrig):
+    return importlib.import_module(keyrig.__name__ + ".trails")
+
+
+def link(obj: bpy.types.Object) -> bpy.types.Object:
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def key_randomly(target, rng: random.Random, frames=(1, 37, 90, 151, 212, 250), scale: bool = True) -> None:
+    """Key location, rotation (in the target's mode) and scale at ``frames``, each at random."""
+    prop = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle"}.get(
+        target.rotation_mode, "rotation_euler")
+    for frame in frames:
+        target.location = [rng.uniform(-2.0, 2.0) for _ in range(3)]
+        setattr(target, prop, [rng.uniform(-2.0, 2.0) for _ in range(len(getattr(target, prop)))])
+        target.keyframe_insert("location", frame=frame)
+        target.keyframe_insert(prop, frame=frame)
+        if scale:
+            target.scale = [rng.uniform(0.6, 1.6) for _ in range(3)]
+            target.keyframe_insert("scale", frame=frame + 5)
+
+
+def parented_object(mode: str, seed: int = 1) -> bpy.types.Object:
+    """An empty in rotation ``mode`` with random keys and delta transforms, under a rotated,
+    non-uniformly scaled parent that is itself animated and has a parent inverse."""
+    rng = random.Random(seed)
+    root = link(bpy.data.objects.new("Root", None))
+    root.location, root.rotation_euler, root.scale = (0.5, -1.0, 2.0), (0.2, 0.4, -0.3), (1.0, 2.0, 0.5)
+    parent = link(bpy.data.objects.new("Parent", None))
+    parent.parent = root
+    parent.rotation_mode = "YZX"
+    parent.location, parent.rotation_euler, parent.scale = (1.0, 2.0, 3.0), (0.3, -0.5, 1.1), (1.5, 0.7, 2.0)
+    parent.matrix_parent_inverse = root.matrix_world.inverted()
+    for frame, angles in ((1, (0.3, -0.5, 1.1)), (120, (1.2, 0.4, -0.8)), (250, (-0.4, 2.0, 0.1))):
+        parent.rotation_euler = angles
+        parent.keyframe_insert("rotation_euler", frame=frame)
+    child = link(bpy.data.objects.new("Child", None))
+    child.parent = parent
+    child.matrix_parent_inverse = parent.matrix_world.inverted()
+    child.rotation_mode = mode
+    child.delta_location, child.delta_scale = (0.1, 0.2, -0.3), (1.1, 0.9, 1.2)
+    if mode == "QUATERNION":
+        child.delta_rotation_quaternion = (0.9, 0.1, 0.3, -0.2)
+    elif mode != "AXIS_ANGLE":
+        child.delta_rotation_euler = (0.2, -0.1, 0.4)
+    key_randomly(child, rng)
+    return child
+
+
+def armature_chain(mode: str, seed: int = 2, connected: bool = True) -> bpy.types.Object:
+    """A rotated, animated armature object with a 3-bone chain Upper > Lower > Hand in ``mode``,
+    every bone keyed at random; Lower is connected to Upper (its location keys play no part)."""
+    rng = random.Random(seed)
+    armature = link(bpy.data.objects.new("Rig", bpy.data.armatures.new("Rig")))
+    armature.rotation_euler, armature.scale = (0.4, 0.1, -0.7), (1.2, 1.2, 1.2)
+    bpy.context.view_layer.objects.active = armature
+    bpy.ops.object.mode_set(mode="EDIT")
+    bones = armature.data.edit_bones
+    upper = bones.new("Upper")
+    upper.head, upper.tail, upper.roll = (0.0, 0.0, 1.0), (0.3, 0.2, 2.0), 0.4
+    lower = bones.new("Lower")
+    lower.head, lower.tail, lower.roll = (0.3, 0.2, 2.0), (1.0, 0.5, 2.5), -0.2
+    lower.parent, lower.use_connect = upper, connected
+    hand = bones.new("Hand")
+    hand.head, hand.tail = (1.2, 0.5, 2.6), (1.5, 0.9, 2.7)
+    hand.parent = lower
+    bpy.ops.object.mode_set(mode="OBJECT")
+    for name in ("Upper", "Lower", "Hand"):
+        pose_bone = armature.pose.bones[name]
+        pose_bone.rotation_mode = mode
+        key_randomly(pose_bone, rng)
+    for frame, location in ((1, (0.0, 0.0, 0.0)), (100, (1.0, -2.0, 0.5)), (250, (-1.0, 0.5, 2.0))):
+        armature.location = location
+        armature.keyframe_insert("location", frame=frame)
+    armature.keyframe_insert("rotation_euler", frame=1)
+    armature.rotation_euler = (1.0, -0.3, 0.2)
+    armature.keyframe_insert("rotation_euler", frame=200)
+    return armature
+
+
+def blender_path(obj: bpy.types.Object, bone: str = "") -> np.ndarray:
+    """Blender's own world positions at FRAMES: matrix_world's origin, or the pose bone's head in
+    world space, after frame_set."""
+    scene = bpy.context.scene
+    out = []
+    for frame in FRAMES:
+        scene.frame_set(int(frame))
+        matrix = np.array(obj.matrix_world)
+        head = np.array(obj.pose.bones[bone].head) if bone else np.zeros(3)
+        out.append(matrix[:3, :3] @ head + matrix[:3, 3])
+    return np.array(out)
+
+
+def assert_same_path(got: np.ndarray, want: np.ndarray) -> None:
+    scale = max(1.0, float(np.linalg.norm(np.ptp(want, axis=0))))
+    assert got.shape == want.shape
+    assert np.abs(got - want).max() <= 1e-5 * scale
+
+
+def trail_of(trails, obj: bpy.types.Object, bone: str = "") -> tuple[np.ndarray, str]:
+    return trails.path(bpy.context.scene, bpy.context.view_layer, obj, bone, FRAMES)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_object_path_through_scaled_animated_parents(scene, trails, mode):
+    child = parented_object(mode)
+    got, stepped = trail_of(trails, child)
+    assert stepped == ""
+    assert_same_path(got, blender_path(child))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_bone_path_in_rotated_animated_armature(scene, trails, mode):
+    armature = armature_chain(mode)
+    for bone in ("Upper", "Lower", "Hand"):
+        got, stepped = trail_of(trails, armature, bone)
+        assert stepped == ""
+        assert_same_path(got, blender_path(armature, bone))
+
+
+def test_armature_parented_to_an_object(scene, trails):
+    armature = armature_chain("XYZ", connected=False)
+    holder = link(bpy.data.objects.new("Holder", None))
+    holder.rotation_euler, holder.scale = (0.0, 0.7, 0.3), (2.0, 1.0, 0.5)
+    holder.keyframe_insert("rotation_euler", frame=1)
+    holder.rotation_euler = (1.0, 0.2, -0.5)
+    holder.keyframe_insert("rotation_euler", frame=250)
+    armature.parent = holder
+    got, stepped = trail_of(trails, armature, "Hand")
+    assert stepped == ""
+    assert_same_path(got, blender_path(armature, "Hand"))
+
+
+def test_one_key_and_unkeyed_channels(scene, trails):
+    parent = link(bpy.data.objects.new("Parent", None))
+    parent.rotation_euler = (0.0, 0.0, 0.8)
+    parent.keyframe_insert("rotation_euler", index=2, frame=50)
+    child = link(bpy.data.objects.new("Child", None))
+    child.parent, child.location = parent, (1.0, 0.0, 0.0)
+    child.keyframe_insert("location", index=1, frame=1)
+    child.location.y = 3.0
+    child.keyframe_insert("location", index=1, frame=200)
+    got, stepped = trail_of(trails, child)
+    assert stepped == ""
+    assert_same_path(got, blender_path(child))
+
+
+def test_constrained_parent_is_stepped_and_matches(scene, trails):
+    child = parented_object("XYZ")
+    target = link(bpy.data.objects.new("Target", None))
+    target.keyframe_insert("location", frame=1)
+    target.location = (3.0, -2.0, 1.0)
+    target.keyframe_insert("location", frame=250)
+    child.parent.constraints.new("COPY_LOCATION").target = target
+    got, stepped = trail_of(trails, child)
+    assert stepped == "'Parent' has constraints"
+    assert_same_path(got, blender_path(child))
+
+
+def test_child_of_bone_constraint_is_stepped_and_matches(scene, trails):
+    armature = armature_chain("QUATERNION")
+    target = link(bpy.data.objects.new("Target", None))
+    target.keyframe_insert("rotation_euler", frame=1)
+    target.rotation_euler = (0.0, 1.0, 2.0)
+    target.keyframe_insert("rotation_euler", frame=250)
+    armature.pose.bones["Upper"].constraints.new("CHILD_OF").target = target
+    got, stepped = trail_of(trails, armature, "Hand")
+    assert stepped == "bone 'Upper' of 'Rig' has constraints"
+    assert_same_path(got, blender_path(armature, "Hand"))
+
+
+@pytest.mark.parametrize("case", ("driver", "modifier", "linear", "nla", "bounce"))
+def test_what_the_keys_alone_do_not_give_is_stepped(scene, trails, case):
+    child = parented_object("ZXY", seed=5)
+    fcurve = next(fcurve for fcurve in child.animation_data.action.fcurves
+                  if fcurve.data_path == "location" and fcurve.array_index == 0) \
+        if hasattr(child.animation_data.action, "fcurves") else None
+    if fcurve is None:
+        fcurve = next(fcurve for layer in child.animation_data.action.layers for strip in layer.strips
+                      for bag in strip.channelbags for fcurve in bag.fcurves
+                      if fcurve.data_path == "location" and fcurve.array_index == 0)
+    if case == "driver":
+        driver = child.driver_add("scale", 1).driver
+        driver.expression = "1 + frame / 100"
+    elif case == "modifier":
+        fcurve.modifiers.new("NOISE")
+    elif case == "linear":
+        fcurve.extrapolation = "LINEAR"
+    elif case == "nla":
+        child.animation_data.action_influence = 0.5
+    else:
+        fcurve.keyframe_points[1].interpolation = "BOUNCE"
+    got, stepped = trail_of(trails, child)
+    assert stepped
+    assert_same_path(got, blender_path(child))
