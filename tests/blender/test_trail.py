@@ -192,13 +192,7 @@ def test_child_of_bone_constraint_is_stepped_and_matches(scene, trails):
 @pytest.mark.parametrize("case", ("driver", "modifier", "linear", "nla", "bounce"))
 def test_what_the_keys_alone_do_not_give_is_stepped(scene, trails, case):
     child = parented_object("ZXY", seed=5)
-    fcurve = next(fcurve for fcurve in child.animation_data.action.fcurves
-                  if fcurve.data_path == "location" and fcurve.array_index == 0) \
-        if hasattr(child.animation_data.action, "fcurves") else None
-    if fcurve is None:
-        fcurve = next(fcurve for layer in child.animation_data.action.layers for strip in layer.strips
-                      for bag in strip.channelbags for fcurve in bag.fcurves
-                      if fcurve.data_path == "location" and fcurve.array_index == 0)
+    fcurve = next(fcurve for fcurve in every_fcurve(child) if fcurve.data_path == "location" and fcurve.array_index == 0)
     if case == "driver":
         driver = child.driver_add("scale", 1).driver
         driver.expression = "1 + frame / 100"
@@ -213,3 +207,136 @@ def test_what_the_keys_alone_do_not_give_is_stepped(scene, trails, case):
     got, stepped = trail_of(trails, child)
     assert stepped
     assert_same_path(got, blender_path(child))
+
+
+# keyrig.trail_move_key
+
+OFFSET = (0.3, -0.7, 1.1)
+
+
+def every_fcurve(obj: bpy.types.Object) -> list[bpy.types.FCurve]:
+    action = obj.animation_data.action
+    if hasattr(action, "fcurves"):
+        return list(action.fcurves)
+    return [fcurve for layer in action.layers for strip in layer.strips for bag in strip.channelbags
+            for fcurve in bag.fcurves]
+
+
+def every_key(obj: bpy.types.Object) -> dict[tuple[str, int], np.ndarray]:
+    """Every F-curve's key frames and values (co) of the object's action, by channel."""
+    out = {}
+    for fcurve in every_fcurve(obj):
+        co = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+        fcurve.keyframe_points.foreach_get("co", co)
+        out[fcurve.data_path, fcurve.array_index] = co.reshape(-1, 2)
+    return out
+
+
+def position_at(obj: bpy.types.Object, bone: str, frame: int) -> np.ndarray:
+    bpy.context.scene.frame_set(frame)
+    matrix = np.array(obj.matrix_world)
+    head = np.array(obj.pose.bones[bone].head) if bone else np.zeros(3)
+    return matrix[:3, :3] @ head + matrix[:3, 3]
+
+
+def assert_moved(run, obj: bpy.types.Object, bone: str, frame: int, solved: str = "") -> str:
+    """Move the key at ``frame`` by OFFSET; its world position there moves by OFFSET and no other
+    key of any channel changes."""
+    before_position = position_at(obj, bone, frame)
+    before_keys = every_key(obj)
+    result, message = run("trail_move_key", object=obj.name, bone=bone, frame=frame, offset=OFFSET)
+    assert result == {"FINISHED"}, message
+    assert solved in message if solved else "stepping" not in message
+    after = position_at(obj, bone, frame)
+    scale = max(1.0, float(np.linalg.norm(before_position)))
+    assert np.abs(after - (before_position + OFFSET)).max() <= 1e-5 * scale
+    location = (f'pose.bones["{bone}"].location' if bone else "location")
+    for channel, co in every_key(obj).items():
+        old = before_keys[channel]
+        assert np.array_equal(co[:, 0], old[:, 0])
+        changed = np.flatnonzero(co[:, 1] != old[:, 1])
+        if channel[0] == location:
+            assert np.all(old[changed, 0] == frame)
+        else:
+            assert len(changed) == 0, channel
+    return message
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_move_object_key_through_scaled_animated_parents(scene, run, mode):
+    child = parented_object(mode)
+    assert_moved(run, child, "", 90)
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("bone", ("Upper", "Hand"))
+def test_move_bone_key_in_rotated_animated_armature(scene, run, mode, bone):
+    assert_moved(run, armature_chain(mode), bone, 151)
+
+
+def test_move_with_constrained_parent_converges(scene, run):
+    armature = armature_chain("XYZ")
+    target = link(bpy.data.objects.new("Target", None))
+    target.keyframe_insert("rotation_euler", frame=1)
+    target.rotation_euler = (0.0, 1.0, 2.0)
+    target.keyframe_insert("rotation_euler", frame=250)
+    armature.pose.bones["Upper"].constraints.new("CHILD_OF").target = target
+    assert_moved(run, armature, "Hand", 90, solved="solved by stepping the depsgraph: bone 'Upper' of 'Rig' has constraints")
+
+
+def test_move_with_half_constrained_tip_converges(scene, run):
+    child = parented_object("QUATERNION")
+    target = link(bpy.data.objects.new("Target", None))
+    target.location = (4.0, 1.0, -2.0)
+    constraint = child.constraints.new("COPY_LOCATION")
+    constraint.target, constraint.influence = target, 0.5
+    assert_moved(run, child, "", 212, solved="'Child' has constraints")
+
+
+def refused(run, obj: bpy.types.Object, bone: str, frame: float, expected: str, offset=OFFSET) -> None:
+    before = every_key(obj)
+    result, message = run("trail_move_key", object=obj.name, bone=bone, frame=frame, offset=offset)
+    assert result == {"CANCELLED"}
+    assert expected in message and message.endswith("nothing was changed"), message
+    after = every_key(obj)
+    assert before.keys() == after.keys()
+    for channel in before:
+        assert before[channel].tobytes() == after[channel].tobytes()
+
+
+def test_move_refusals_change_nothing(scene, run):
+    child = parented_object("XYZ")
+    refused(run, child, "", 91, "'Child' has no key at frame 91 on location X, Y, Z")
+    child.keyframe_insert("location", index=1, frame=60)
+    refused(run, child, "", 60, "no key at frame 60 on location X, Z")
+    child.lock_location[2] = True
+    refused(run, child, "", 90, "'Child' has its Z location locked")
+    child.lock_location[2] = False
+    armature = armature_chain("XYZ")
+    refused(run, armature, "Lower", 90, "bone 'Lower' is connected to its parent, so it cannot translate")
+    refused(run, armature, "Nope", 90, "'Rig' has no bone called 'Nope'")
+    refused(run, child, "Hand", 90, "'Child' is not an armature")
+    refused(run, child, "", 90, "The offset must be finite", offset=(0.0, float("nan"), 0.0))
+    target = link(bpy.data.objects.new("Target", None))
+    child.constraints.new("COPY_LOCATION").target = target
+    refused(run, child, "", 90, "does not follow its location keys")
+    result, message = run("trail_move_key", object="Missing", frame=1, offset=OFFSET)
+    assert result == {"CANCELLED"} and "There is no object called 'Missing'" in message
+
+
+def test_move_refuses_locked_curve_and_linked_action(scene, run, tmp_path, keyrig):
+    child = parented_object("XYZ")
+    fcurve = next(fcurve for fcurve in every_fcurve(child) if fcurve.data_path == "location" and fcurve.array_index == 1)
+    fcurve.lock = True
+    refused(run, child, "", 90, "location[1] in")
+    fcurve.lock = False
+    library = tmp_path / "library.blend"
+    bpy.data.libraries.write(str(library), {child.animation_data.action})
+    with bpy.data.libraries.load(str(library), link=True) as (source, target):
+        target.actions = list(source.actions)
+    (linked,) = target.actions
+    child.animation_data.action = linked
+    if keyrig.anim_data.LAYERED_ACTIONS:
+        child.animation_data.action_slot = linked.slots[0]
+    refused(run, child, "", 90, "is linked from a library")
+

@@ -1,0 +1,200 @@
+"""Moving a trail's key point: the location keys of an object or a pose bone at one frame, changed
+so that its world position at that frame moves by a world-space offset, through every parent.
+
+The position is affine in the tip's own location, so where the keys alone give the path
+(``trails.inexact`` is "") one solve with core.trail's location Jacobian is exact. Elsewhere the
+Jacobian is measured through the depsgraph and Newton steps correct the keys until the evaluated
+position is within ``TOLERANCE`` of the scene's scale of the goal.
+
+``find`` checks everything first and raises ``Refusal``; ``solve`` computes the change without
+writing a key the caller could not take back (``KeyMove.restore`` puts every key back as it was).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from . import anim_data, trails
+from .core import trail
+from .core.interpolation import KEY_SNAP
+from .deform_operators import Refusal, check_editable, object_named
+
+#: The evaluated position must come within this fraction of the scene's scale of the goal.
+TOLERANCE = 1e-5
+#: Newton steps at most where the depsgraph is stepped.
+_STEPS = 12
+_KEY_FIELDS = ("co", "handle_left", "handle_right")
+
+
+@dataclass
+class KeyMove:
+    """The three location keys at one frame of one object or pose bone."""
+
+    obj: bpy.types.Object
+    bone: str
+    frame: float
+    fcurves: list
+    indices: list[int]
+    saved: list[dict[str, np.ndarray]]
+    scale: float = 1.0
+
+    @property
+    def label(self) -> str:
+        return f"'{self.obj.name}' bone '{self.bone}'" if self.bone else f"'{self.obj.name}'"
+
+    def shift(self, change: np.ndarray) -> None:
+        """Each channel's key value and both its handles' values moved by ``change`` (one per
+        channel) from where they were found; ``update()`` then recomputes automatic handles."""
+        for fcurve, index, saved, amount in zip(self.fcurves, self.indices, self.saved, change.tolist()):
+            points = fcurve.keyframe_points
+            for name in _KEY_FIELDS:
+                values = saved[name].astype(np.float64)
+                values[2 * index + 1] += amount
+                points.foreach_set(name, values.astype(np.float32))
+            fcurve.update()
+        self.obj.animation_data.action.update_tag()
+
+    def restore(self) -> None:
+        """Every key and handle of the curves exactly as found, bit for bit."""
+        for fcurve, saved in zip(self.fcurves, self.saved):
+            for name in _KEY_FIELDS:
+                fcurve.keyframe_points.foreach_set(name, saved[name])
+        self.obj.animation_data.action.update_tag()
+
+
+def read_points(fcurve: bpy.types.FCurve) -> dict[str, np.ndarray]:
+    """Every key's co and handles as stored (float32, flat)."""
+    out = {}
+    for name in _KEY_FIELDS:
+        out[name] = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+        fcurve.keyframe_points.foreach_get(name, out[name])
+    return out
+
+
+def _owner(obj: bpy.types.Object, bone: str) -> bpy.types.bpy_struct:
+    if not bone:
+        return obj
+    if obj.type != "ARMATURE":
+        raise Refusal(f"'{obj.name}' is not an armature, so it has no bone '{bone}'")
+    pose_bone = obj.pose.bones.get(bone)
+    if pose_bone is None:
+        raise Refusal(f"'{obj.name}' has no bone called '{bone}'")
+    if pose_bone.bone.use_connect:
+        raise Refusal(f"bone '{bone}' is connected to its parent, so it cannot translate: "
+                      "untick Connected in its Relations, or move its parent")
+    return pose_bone
+
+
+def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
+    """The location keys of object ``name`` (its bone ``bone``) at scene frame ``frame``, checked
+    movable. Refusal saying why not."""
+    if not np.isfinite(frame):
+        raise Refusal(f"The frame must be a number, got {frame}")
+    obj = object_named(name)
+    check_editable(obj)
+    owner = _owner(obj, bone)
+    label = f"bone '{bone}' of '{obj.name}'" if bone else f"'{obj.name}'"
+    locked = [axis for axis, lock in zip("XYZ", owner.lock_location) if lock]
+    if locked:
+        raise Refusal(f"{label} has its {', '.join(locked)} location locked")
+    action, fcurves, why = anim_data.assigned_action(obj)
+    if action is None or not fcurves:
+        raise Refusal(f"{label} has no location keys: {why}")
+    if action.library is not None or not action.is_editable:
+        raise Refusal(f"action '{action.name}' is linked from a library and cannot be changed here")
+    clock = anim_data.tweak_clock(obj)
+    key_frame = frame if clock is None else (frame - clock[1]) / clock[0]
+    path = (trails.nodes(obj, bone)[-1].prefix if bone else "") + "location"
+    channels = {fcurve.array_index: fcurve for fcurve in fcurves if fcurve.data_path == path}
+    found, indices, missing = [], [], []
+    saved = []
+    for axis in range(3):
+        fcurve = channels.get(axis)
+        points = read_points(fcurve) if fcurve is not None else {"co": np.zeros(0)}
+        near = np.flatnonzero(np.abs(points["co"][::2] - key_frame) < KEY_SNAP)
+        if not len(near):
+            missing.append("XYZ"[axis])
+            continue
+        if fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
+            raise Refusal(f"{anim_data.curve_label(fcurve)} is locked")
+        found.append(fcurve)
+        indices.append(int(near[0]))
+        saved.append(points)
+    if missing:
+        raise Refusal(f"{label} has no key at frame {frame:g} on location {', '.join(missing)}: "
+                      "key all three location channels there first")
+    return KeyMove(obj, bone, frame, found, indices, saved)
+
+
+def _evaluated(move: KeyMove, context: bpy.types.Context) -> np.ndarray:
+    scene = context.scene
+    whole = int(np.floor(move.frame))
+    scene.frame_set(whole, subframe=move.frame - whole)
+    return trails.world_position(move.obj, move.bone, context.view_layer.depsgraph)
+
+
+def _exact_change(move: KeyMove, offset: np.ndarray) -> np.ndarray | None:
+    """The location change giving ``offset`` from the keys alone, or None when they do not give
+    the path."""
+    if trails.inexact(move.obj, move.bone):
+        return None
+    try:
+        chain = trails.links(move.obj, move.bone, np.array([move.frame]))
+    except ValueError:
+        return None
+    return _solved(trail.location_jacobian(chain, 0), offset, move,
+                   "its parents scale its location to nothing along some axis")
+
+
+def _solved(jacobian: np.ndarray, offset: np.ndarray, move: KeyMove, why: str) -> np.ndarray:
+    if np.linalg.cond(jacobian) > 1e8:
+        raise Refusal(f"{move.label} cannot move there at frame {move.frame:g}: {why}")
+    return np.linalg.solve(jacobian, offset)
+
+
+def solve(move: KeyMove, offset: np.ndarray, context: bpy.types.Context) -> tuple[np.ndarray, str]:
+    """Move the keys so the world position at the frame moves by ``offset``: ``(location change,
+    how)``; how is "" when the keys alone gave it, else a note that it was solved by stepping.
+    The scene's frame is restored. Refusal (every key restored) when it cannot converge."""
+    scene = context.scene
+    current, subframe = scene.frame_current, scene.frame_subframe
+    try:
+        start = _evaluated(move, context)
+        move.scale = max(1.0, float(np.linalg.norm(start)), float(np.linalg.norm(offset)))
+        change = _exact_change(move, offset)
+        if change is not None:
+            move.shift(change)
+            return change, ""
+        return _newton(move, offset, start, context), "solved by stepping the depsgraph: " + trails.inexact(
+            move.obj, move.bone)
+    except Refusal:
+        move.restore()
+        raise
+    finally:
+        scene.frame_set(current, subframe=subframe)
+
+
+def _newton(move: KeyMove, offset: np.ndarray, start: np.ndarray, context: bpy.types.Context) -> np.ndarray:
+    """Newton's method on the evaluated position, with the Jacobian measured once by moving each
+    channel a step of the scene's scale."""
+    step = 1e-3 * move.scale
+    jacobian = np.empty((3, 3))
+    for axis in range(3):
+        probe = np.zeros(3)
+        probe[axis] = step
+        move.shift(probe)
+        jacobian[:, axis] = (_evaluated(move, context) - start) / step
+    goal = start + offset
+    change = _solved(jacobian, offset, move, "its position there does not follow its location keys "
+                     "along some axis (its constraints hold it)")
+    for _ in range(_STEPS):
+        move.shift(change)
+        error = goal - _evaluated(move, context)
+        if np.linalg.norm(error) <= TOLERANCE * move.scale:
+            return change
+        change = change + np.linalg.solve(jacobian, error)
+    raise Refusal(f"{move.label} did not reach the offset at frame {move.frame:g}: its constraints "
+                  f"keep it {np.linalg.norm(error):.3g} away after {_STEPS} corrections")
