@@ -18,6 +18,8 @@ from .core.interpolation import HANDLE_AUTO_CLAMPED, INTERPOLATION_BEZIER, Keys
 from .core.interpolation.batch import WholeCurves
 
 LAYERED_ACTIONS = "layers" in bpy.types.Action.bl_rna.properties
+#: Blender 5.0 moved a bone's selection from the Bone to the PoseBone.
+POSE_BONE_SELECT = "select" in bpy.types.PoseBone.bl_rna.properties
 
 _DISCRETE_TYPES = {"BOOLEAN", "INT", "ENUM"}
 
@@ -60,6 +62,11 @@ def assigned_action(animated: bpy.types.ID) -> tuple[bpy.types.Action | None, li
         return action, [], f'"{animated.name}" has action "{action.name}" but no slot assigned'
     fcurves = action_fcurves(action, slot)
     return action, fcurves, "" if fcurves else f'action "{action.name}" has no F-curves for "{animated.name}"'
+
+
+def bone_selected(pose_bone: bpy.types.PoseBone) -> bool:
+    """Whether the pose bone is selected (in Pose Mode), in every Blender."""
+    return pose_bone.select if POSE_BONE_SELECT else pose_bone.bone.select
 
 
 def curve_label(fcurve: bpy.types.FCurve) -> str:

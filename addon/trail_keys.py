@@ -40,6 +40,11 @@ class KeyMove:
     indices: list[int]
     saved: list[dict[str, np.ndarray]]
     scale: float = 1.0
+    #: Set by prepare(): the world position at the frame before the move, d(position)/d(location)
+    #: there, and why the keys alone do not give the path ("" when they do).
+    start: np.ndarray | None = None
+    jacobian: np.ndarray | None = None
+    how: str = ""
 
     @property
     def label(self) -> str:
@@ -136,65 +141,91 @@ def _evaluated(move: KeyMove, context: bpy.types.Context) -> np.ndarray:
     return trails.world_position(move.obj, move.bone, context.view_layer.depsgraph)
 
 
-def _exact_change(move: KeyMove, offset: np.ndarray) -> np.ndarray | None:
-    """The location change giving ``offset`` from the keys alone, or None when they do not give
-    the path."""
-    if trails.inexact(move.obj, move.bone):
+def _exact_jacobian(move: KeyMove) -> np.ndarray | None:
+    """core.trail's location Jacobian at the frame, or None when the keys alone do not give the
+    path."""
+    if move.how:
         return None
     try:
         chain = trails.links(move.obj, move.bone, np.array([move.frame]))
-    except ValueError:
+    except ValueError as error:
+        move.how = str(error)
         return None
-    return _solved(trail.location_jacobian(chain, 0), offset, move,
-                   "its parents scale its location to nothing along some axis")
+    return trail.location_jacobian(chain, 0)
 
 
-def _solved(jacobian: np.ndarray, offset: np.ndarray, move: KeyMove, why: str) -> np.ndarray:
-    if np.linalg.cond(jacobian) > 1e8:
+def _change(move: KeyMove, offset: np.ndarray) -> np.ndarray:
+    """The location change the Jacobian gives for ``offset``; Refusal when it is singular."""
+    if np.linalg.cond(move.jacobian) > 1e8:
+        why = ("its position there does not follow its location keys along some axis (its constraints hold it)"
+               if move.how else "its parents scale its location to nothing along some axis")
         raise Refusal(f"{move.label} cannot move there at frame {move.frame:g}: {why}")
-    return np.linalg.solve(jacobian, offset)
+    return np.linalg.solve(move.jacobian, offset)
+
+
+def prepare(move: KeyMove, context: bpy.types.Context) -> None:
+    """The position at the frame and how it moves with the location, before any change: from the
+    keys when they give the path, else measured through the depsgraph by moving each channel a
+    step of the scene's scale. The keys and the scene's frame are as they were after."""
+    scene = context.scene
+    current, subframe = scene.frame_current, scene.frame_subframe
+    try:
+        move.start = _evaluated(move, context)
+        move.scale = max(1.0, float(np.linalg.norm(move.start)))
+        move.how = trails.inexact(move.obj, move.bone)
+        move.jacobian = _exact_jacobian(move)
+        if move.jacobian is None:
+            step = 1e-3 * move.scale
+            move.jacobian = np.empty((3, 3))
+            for axis in range(3):
+                probe = np.zeros(3)
+                probe[axis] = step
+                move.shift(probe)
+                move.jacobian[:, axis] = (_evaluated(move, context) - move.start) / step
+            move.restore()
+    finally:
+        scene.frame_set(current, subframe=subframe)
+
+
+def preview(move: KeyMove, offset: np.ndarray) -> np.ndarray:
+    """The keys moved by the Jacobian's change for ``offset`` (exact where the keys give the path,
+    a first step elsewhere, for live dragging): the location change."""
+    change = _change(move, offset)
+    move.shift(change)
+    return change
 
 
 def solve(move: KeyMove, offset: np.ndarray, context: bpy.types.Context) -> tuple[np.ndarray, str]:
     """Move the keys so the world position at the frame moves by ``offset``: ``(location change,
     how)``; how is "" when the keys alone gave it, else a note that it was solved by stepping.
     The scene's frame is restored. Refusal (every key restored) when it cannot converge."""
-    scene = context.scene
-    current, subframe = scene.frame_current, scene.frame_subframe
     try:
-        start = _evaluated(move, context)
-        move.scale = max(1.0, float(np.linalg.norm(start)), float(np.linalg.norm(offset)))
-        change = _exact_change(move, offset)
-        if change is not None:
-            move.shift(change)
+        if move.jacobian is None:
+            prepare(move, context)
+        move.scale = max(move.scale, float(np.linalg.norm(offset)))
+        change = preview(move, offset)
+        if not move.how:
             return change, ""
-        return _newton(move, offset, start, context), "solved by stepping the depsgraph: " + trails.inexact(
-            move.obj, move.bone)
+        return _newton(move, offset, change, context), "solved by stepping the depsgraph: " + move.how
     except Refusal:
         move.restore()
         raise
+
+
+def _newton(move: KeyMove, offset: np.ndarray, change: np.ndarray, context: bpy.types.Context) -> np.ndarray:
+    """Newton steps with the measured Jacobian from the first ``change`` (already made) until the
+    evaluated position is within TOLERANCE of the goal. The scene's frame is restored."""
+    scene = context.scene
+    current, subframe = scene.frame_current, scene.frame_subframe
+    goal = move.start + offset
+    try:
+        for _ in range(_STEPS):
+            error = goal - _evaluated(move, context)
+            if np.linalg.norm(error) <= TOLERANCE * move.scale:
+                return change
+            change = change + np.linalg.solve(move.jacobian, error)
+            move.shift(change)
     finally:
         scene.frame_set(current, subframe=subframe)
-
-
-def _newton(move: KeyMove, offset: np.ndarray, start: np.ndarray, context: bpy.types.Context) -> np.ndarray:
-    """Newton's method on the evaluated position, with the Jacobian measured once by moving each
-    channel a step of the scene's scale."""
-    step = 1e-3 * move.scale
-    jacobian = np.empty((3, 3))
-    for axis in range(3):
-        probe = np.zeros(3)
-        probe[axis] = step
-        move.shift(probe)
-        jacobian[:, axis] = (_evaluated(move, context) - start) / step
-    goal = start + offset
-    change = _solved(jacobian, offset, move, "its position there does not follow its location keys "
-                     "along some axis (its constraints hold it)")
-    for _ in range(_STEPS):
-        move.shift(change)
-        error = goal - _evaluated(move, context)
-        if np.linalg.norm(error) <= TOLERANCE * move.scale:
-            return change
-        change = change + np.linalg.solve(jacobian, error)
     raise Refusal(f"{move.label} did not reach the offset at frame {move.frame:g}: its constraints "
                   f"keep it {np.linalg.norm(error):.3g} away after {_STEPS} corrections")

@@ -1,5 +1,6 @@
-"""``keyrig.trail_move_key``: move a trail's key point by a world-space offset, for scripts, tests
-and the redo panel (the non-interactive core of dragging it in the viewport)."""
+"""The trail's operators: ``keyrig.trail_move_key`` moves a key point by a world-space offset (for
+scripts, tests and the redo panel), ``keyrig.trail_edit`` is the modal tool that drags key points
+in the 3D Viewport with the mouse."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import bpy
 import numpy as np
 from bpy.props import FloatProperty, FloatVectorProperty, StringProperty
 
-from . import trail_keys
+from . import trail_keys, trail_overlay
 from .deform_operators import Refusal
 
 
@@ -45,5 +46,155 @@ class KEYRIG_OT_trail_move_key(bpy.types.Operator):
         return {"FINISHED"}
 
 
-CLASSES = (KEYRIG_OT_trail_move_key,)
+def key_under(context: bpy.types.Context, region: bpy.types.Region, mouse: tuple[int, int]) -> tuple[str, str, float] | None:
+    """(object name, bone, frame) of the shown trail key point nearest the mouse within
+    trail_overlay.PICK_RADIUS pixels, or None."""
+    from bpy_extras.view3d_utils import location_3d_to_region_2d
+
+    best, nearest = None, trail_overlay.PICK_RADIUS
+    for item in trail_overlay.ensure(context):
+        rows = np.flatnonzero(np.isin(item.frames, item.key_frames))
+        for row in rows.tolist():
+            if np.isnan(item.positions[row, 0]):
+                continue
+            place = location_3d_to_region_2d(region, region.data, item.positions[row])
+            if place is None:
+                continue
+            distance = float(np.hypot(place.x - mouse[0], place.y - mouse[1]))
+            if distance <= nearest:
+                best, nearest = (item.name, item.bone, float(item.frames[row])), distance
+    return best
+
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+class KEYRIG_OT_trail_edit(bpy.types.Operator):
+    """Drag a key point of a motion trail in the view: the key moves with it in the view plane
+    (X, Y or Z keeps it on that axis); click to confirm, Esc or right-click to cancel"""
+
+    bl_idname = "keyrig.trail_edit"
+    bl_label = "Edit Trail"
+    bl_options = {"REGISTER", "UNDO", "BLOCKING"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        area = context.area
+        if area is None or area.type != "VIEW_3D":
+            cls.poll_message_set("Edit Trail works in a 3D Viewport")
+            return False
+        if not context.scene.keyrig_trail.show:
+            cls.poll_message_set("Show the trails first (Sidebar ▸ KeyRig ▸ Trail)")
+            return False
+        return True
+
+    def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        if not any(len(item.key_frames) for item in trail_overlay.ensure(context)):
+            self.report({"ERROR"}, "No trail with location keys is shown: select a keyed object or pose bone")
+            return {"CANCELLED"}
+        # Started from the sidebar or the header, the mouse is measured in the viewport itself.
+        self.area = context.area
+        self.region = next(region for region in self.area.regions if region.type == "WINDOW")
+        self.move = None
+        self.axis = ""
+        self.mouse = self._mouse(event)
+        trail_overlay.hover = key_under(context, self.region, self.mouse)
+        context.window_manager.modal_handler_add(self)
+        self._header(context)
+        trail_overlay.redraw()
+        return {"RUNNING_MODAL"}
+
+    def _mouse(self, event: bpy.types.Event) -> tuple[int, int]:
+        return event.mouse_x - self.region.x, event.mouse_y - self.region.y
+
+    def _header(self, context: bpy.types.Context, text: str = "") -> None:
+        if not text:
+            text = ("Edit Trail: drag a key point (LMB) · X/Y/Z: axis · LMB: confirm · Esc/RMB: cancel"
+                    if self.move is None else text)
+        self.area.header_text_set(text)
+
+    def _finish(self, context: bpy.types.Context) -> None:
+        self.area.header_text_set(None)
+        trail_overlay.hover = None
+        trail_overlay.redraw()
+
+    def _offset(self, context: bpy.types.Context, mouse: tuple[int, int]) -> np.ndarray:
+        from bpy_extras.view3d_utils import region_2d_to_location_3d
+
+        anchor = self.move.start
+        start = np.array(region_2d_to_location_3d(self.region, self.region.data, self.mouse, anchor))
+        here = np.array(region_2d_to_location_3d(self.region, self.region.data, mouse, anchor))
+        offset = here - start
+        if self.axis:
+            axis = np.array(_AXES[self.axis])
+            offset = axis * float(offset @ axis)
+        return offset
+
+    def _drag(self, context: bpy.types.Context, mouse: tuple[int, int]) -> None:
+        offset = self._offset(context, mouse)
+        try:
+            trail_keys.preview(self.move, offset)
+        except Refusal as refusal:
+            self._header(context, f"Edit Trail: {refusal}")
+            return
+        self.offset = offset
+        trail_overlay.forget({self.move.obj.as_pointer()})
+        axis = f" along {self.axis}" if self.axis else ""
+        self._header(context, f"Edit Trail: {self.move.label} frame {self.move.frame:g}: "
+                     f"offset {_vector_text(offset)}{axis} · X/Y/Z: axis · LMB: confirm · Esc/RMB: cancel")
+
+    def modal(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
+        mouse = self._mouse(event)
+        if event.type in {"ESC", "RIGHTMOUSE"} and event.value == "PRESS":
+            if self.move is not None:
+                self.move.restore()
+            self._finish(context)
+            return {"CANCELLED"}
+        if self.move is None:
+            if event.type == "MOUSEMOVE":
+                hovered = key_under(context, self.region, mouse)
+                if hovered != trail_overlay.hover:
+                    trail_overlay.hover = hovered
+                    trail_overlay.redraw()
+                return {"RUNNING_MODAL"}
+            if event.type == "LEFTMOUSE" and event.value == "PRESS":
+                hovered = key_under(context, self.region, mouse)
+                if hovered is None:
+                    return {"RUNNING_MODAL"}
+                try:
+                    self.move = trail_keys.find(context.scene, *hovered)
+                    trail_keys.prepare(self.move, context)
+                except Refusal as refusal:
+                    self.move = None
+                    self._header(context, f"Edit Trail: {refusal}")
+                    return {"RUNNING_MODAL"}
+                self.mouse, self.offset = mouse, np.zeros(3)
+                trail_overlay.hover = hovered
+                self._drag(context, mouse)
+                return {"RUNNING_MODAL"}
+            return {"PASS_THROUGH"}
+        if event.type == "MOUSEMOVE":
+            self._drag(context, mouse)
+        elif event.type in _AXES and event.value == "PRESS":
+            self.axis = "" if self.axis == event.type else event.type
+            self._drag(context, mouse)
+        elif event.type == "LEFTMOUSE" and event.value == "RELEASE":
+            return self._confirm(context)
+        return {"RUNNING_MODAL"}
+
+    def _confirm(self, context: bpy.types.Context) -> set[str]:
+        move = self.move
+        try:
+            change, how = trail_keys.solve(move, self.offset, context)
+        except Refusal as refusal:
+            self.report({"ERROR"}, f"{refusal}; nothing was changed")
+            self._finish(context)
+            return {"CANCELLED"}
+        self._finish(context)
+        self.report({"INFO"}, f"Moved the key of {move.label} at frame {move.frame:g} by {_vector_text(self.offset)}"
+                    f" in the world: location {_vector_text(change)}" + (f" ({how})" if how else ""))
+        return {"FINISHED"}
+
+
+CLASSES = (KEYRIG_OT_trail_move_key, KEYRIG_OT_trail_edit)
 register, unregister = bpy.utils.register_classes_factory(CLASSES)

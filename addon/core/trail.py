@@ -33,6 +33,29 @@ EULER_ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 ROTATION_MODES = EULER_ORDERS + ("QUATERNION", "AXIS_ANGLE")
 
 
+#: A trail shows at most this many frames.
+MAX_FRAMES = 10000
+
+
+def clamped_range(current: int, before: int, after: int, limit: int = MAX_FRAMES) -> tuple[int, int, str]:
+    """``(first, last, note)``: the frames from ``before`` frames before ``current`` to ``after``
+    frames after it, at least 2 frames (an empty range gets the next frame) and at most ``limit``
+    (the frames nearest the current one kept in proportion); the note says what was clamped."""
+    for name, value in (("current", current), ("before", before), ("after", after), ("limit", limit)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise ValueError(f"{name} must be a whole number of frames, got {value!r}")
+    if before < 0 or after < 0 or limit < 2:
+        raise ValueError(f"before and after must be >= 0 and limit >= 2, got {before}, {after}, {limit}")
+    if before + after == 0:
+        return current, current + 1, "the range was empty: showing the next frame too"
+    if before + after + 1 <= limit:
+        return current - before, current + after, ""
+    kept_before = min(before, max(0, round((limit - 1) * before / (before + after))))
+    kept_after = min(after, limit - 1 - kept_before)
+    return (current - kept_before, current + kept_after,
+            f"{before + after + 1} frames asked for: showing {limit}, the most a trail shows")
+
+
 def rotation_width(mode: str) -> int:
     """How many channels the rotation of ``mode`` has: 3 for Euler, 4 otherwise."""
     return 3 if mode in EULER_ORDERS else 4

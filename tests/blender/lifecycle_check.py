@@ -37,7 +37,9 @@ def keyrig_leftovers() -> list[str]:
     leftovers = [name for name in dir(bpy.types.Scene) if name.startswith("keyrig_")]
     for keymap in bpy.context.window_manager.keyconfigs.addon.keymaps:
         leftovers += [f"{keymap.name}: {item.type}" for item in keymap.keymap_items
-                      if item.idname == "wm.call_menu" and item.properties.name.startswith("KEYRIG_")]
+                      if (item.idname == "wm.call_menu" and item.properties.name.startswith("KEYRIG_"))
+                      or item.idname.startswith("keyrig.")
+                      or (item.idname == "wm.context_toggle" and "keyrig_" in item.properties.data_path)]
     for menu in MENUS:
         draw_functions = getattr(bpy.types, menu)._dyn_ui_initialize()
         leftovers += [f"{menu}: {function.__name__}" for function in draw_functions

@@ -817,7 +817,7 @@ def test_item_32_keyrig_properties_live_on_the_scene_and_are_overridable(keyrig)
     owners = {cls.__name__ for cls in ids for name in cls.bl_rna.properties.keys() if name.startswith("keyrig")}
     assert owners == {"Scene"}
     settings = [prop for name, prop in bpy.types.Scene.bl_rna.properties.items() if name.startswith("keyrig")]
-    assert {prop.identifier for prop in settings} == {"keyrig_interpolation", "keyrig_retime", "keyrig_ffd"}
+    assert {prop.identifier for prop in settings} == {"keyrig_interpolation", "keyrig_retime", "keyrig_ffd", "keyrig_trail"}
     assert all(prop.is_overridable for prop in settings)
 
 
