@@ -203,6 +203,7 @@ def forget(ids: set[int]) -> None:
         redraw()
 
 
+@bpy.app.handlers.persistent
 def _on_depsgraph(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> None:
     if _state["busy"] or not _cache:
         return
@@ -214,6 +215,7 @@ def _on_depsgraph(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> Non
     forget(changed)
 
 
+@bpy.app.handlers.persistent
 def _on_frame(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph | None = None) -> None:
     if _state["busy"]:
         return
@@ -221,6 +223,7 @@ def _on_frame(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph | None = No
     redraw()
 
 
+@bpy.app.handlers.persistent
 def _on_load(*_args) -> None:
     _cache.clear()
     _stepped.clear()
@@ -269,7 +272,8 @@ def vertex_data(item: Trail, current: float, colours: dict[str, tuple], speed: b
     if speed:
         colour = _speed_colours(np.nan_to_num(item.positions))
     else:
-        colour = np.where((item.frames < current)[:, None], colours["before"], colours["after"])
+        colour = np.where((item.frames < current)[:, None], np.array(colours["before"], dtype=np.float64),
+                          np.array(colours["after"], dtype=np.float64))
         colour[item.frames < current, 3] = 0.6
     starts = np.flatnonzero(shown[:-1] & shown[1:])
     pairs = np.column_stack([starts, starts + 1]).ravel()

@@ -44,6 +44,28 @@ def test_the_shortcuts_take_nothing_from_blenders_own_key_map(keyrig, scene, edi
             assert not taken, f"Shift+Ctrl+{key} is {taken} in Blender's {name} key map"
 
 
+#: The key maps active in the 3D Viewport in Object and Pose Mode besides its own.
+VIEW_3D_KEYMAPS = ("3D View", "3D View Generic", "Object Mode", "Pose", "Object Non-modal", "Window", "Screen", "Frames")
+
+
+def test_the_3d_viewport_gets_the_trail_toggle_and_edit(keyrig, scene) -> None:
+    keymap = bpy.context.window_manager.keyconfigs.addon.keymaps["3D View"]
+    ours = sorted((item.type, item.idname, item.ctrl, item.shift, item.alt) for item in keymap.keymap_items
+                  if item.idname in {"wm.context_toggle", "keyrig.trail_edit"})
+    assert ours == [("E", "keyrig.trail_edit", True, True, False), ("T", "wm.context_toggle", True, True, False)]
+    toggle = next(item for item in keymap.keymap_items if item.idname == "wm.context_toggle")
+    assert toggle.properties.data_path == "scene.keyrig_trail.show"
+    default = bpy.context.window_manager.keyconfigs.default
+    for name in VIEW_3D_KEYMAPS:
+        blender_keymap = default.keymaps.get(name)
+        if blender_keymap is None:
+            continue
+        for key, _, _ in keyrig.keymap.VIEW_3D_SHORTCUTS:
+            taken = [item.idname for item in blender_keymap.keymap_items
+                     if item.type == key and item.ctrl and item.shift and not item.alt and not item.oskey]
+            assert not taken, f"Shift+Ctrl+{key} is {taken} in Blender's {name} key map"
+
+
 def test_unregister_removes_every_shortcut_and_register_brings_them_back(keyrig, scene) -> None:
     keyrig.keymap.unregister()
     try:
@@ -51,6 +73,7 @@ def test_unregister_removes_every_shortcut_and_register_brings_them_back(keyrig,
     finally:
         keyrig.keymap.register()
     assert len(_ours(keyrig)) == 4
+    assert len(keyrig.keymap._added) == 6
 
 
 def test_the_interpolation_menu_uses_the_panel_settings(keyrig, scene) -> None:

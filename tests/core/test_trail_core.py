@@ -131,3 +131,17 @@ def test_sample_channels_one_key_and_many():
         trail.sample_channels(keys, [0, 0, 3], [1.0])
     with pytest.raises(ValueError, match="^frames must be finite"):
         trail.sample_channels(keys, [0, 1, 3], [np.inf])
+
+
+def test_clamped_range():
+    assert trail.clamped_range(20, 5, 7) == (15, 27, "")
+    first, last, note = trail.clamped_range(20, 0, 0)
+    assert (first, last) == (20, 21) and "empty" in note
+    first, last, note = trail.clamped_range(1001, 100000, 100000)
+    assert last - first + 1 == trail.MAX_FRAMES and first < 1001 < last and "200001 frames asked for" in note
+    first, last, note = trail.clamped_range(0, 0, 100000, limit=100)
+    assert (first, last) == (0, 99) and note
+    with pytest.raises(ValueError, match="^before and after must be >= 0"):
+        trail.clamped_range(1, -1, 3)
+    with pytest.raises(ValueError, match="^current must be a whole number"):
+        trail.clamped_range(1.5, 1, 3)
