@@ -20,7 +20,7 @@ import numpy as np
 
 from . import anim_data
 from .core import trail
-from .core.interpolation import EVALUATED
+from .core.interpolation import EVALUATED, INTERPOLATION_SINE
 
 #: Object parent types whose parent matrix is the parent's world matrix.
 _OBJECT_PARENTS = {"OBJECT", "ARMATURE"}
@@ -103,27 +103,41 @@ def _animation_problem(animated: bpy.types.ID) -> str:
     return ""
 
 
-def _channel_fcurves(node: Node) -> dict[tuple[str, int], bpy.types.FCurve]:
-    _, fcurves, _ = anim_data.assigned_action(node.animated)
-    wanted = {node.prefix + prop for prop, _ in node.channels()}
-    return {(fcurve.data_path, fcurve.array_index): fcurve for fcurve in fcurves if fcurve.data_path in wanted}
+class _Curves:
+    """The F-curves of each animated ID of a chain, by (data path, index), each ID's read once."""
+
+    def __init__(self) -> None:
+        self._by_id: dict[int, dict[tuple[str, int], bpy.types.FCurve]] = {}
+
+    def of(self, node: Node) -> dict[tuple[str, int], bpy.types.FCurve]:
+        """The node's transform F-curves."""
+        pointer = node.animated.as_pointer()
+        if pointer not in self._by_id:
+            _, fcurves, _ = anim_data.assigned_action(node.animated)
+            self._by_id[pointer] = {(fcurve.data_path, fcurve.array_index): fcurve for fcurve in fcurves}
+        every = self._by_id[pointer]
+        return {(node.prefix + prop, index): every[node.prefix + prop, index] for prop, width in node.channels()
+                for index in range(width) if (node.prefix + prop, index) in every}
 
 
 def _curve_problem(fcurve: bpy.types.FCurve) -> str:
-    label = anim_data.curve_label(fcurve)
     if fcurve.mute or (fcurve.group is not None and fcurve.group.mute):
-        return f"{label} is muted"
-    if len(fcurve.modifiers):
-        return f"{label} has F-curve modifiers"
-    if fcurve.extrapolation != "CONSTANT" and len(fcurve.keyframe_points) > 1:
-        return f"{label} extrapolates linearly"
-    if not len(fcurve.keyframe_points):
-        return f"{label} has no keys"
-    return ""
+        problem = "is muted"
+    elif len(fcurve.modifiers):
+        problem = "has F-curve modifiers"
+    elif fcurve.extrapolation != "CONSTANT" and len(fcurve.keyframe_points) > 1:
+        problem = "extrapolates linearly"
+    elif not len(fcurve.keyframe_points):
+        problem = "has no keys"
+    else:
+        return ""
+    return f"{anim_data.curve_label(fcurve)} {problem}"
 
 
-def inexact(obj: bpy.types.Object, bone: str = "") -> str:
-    """Why the keys alone do not give the chain's path (its first reason), or "" when they do."""
+def inexact(obj: bpy.types.Object, bone: str = "", curves: _Curves | None = None) -> str:
+    """Why the keys alone do not give the chain's path (its first reason), or "" when they do.
+    ``curves``: the chain's F-curves, when the caller reads them anyway."""
+    curves = curves or _Curves()
     for owner in object_chain(obj):
         if owner.parent is not None and owner.parent_type not in _OBJECT_PARENTS:
             return f"'{owner.name}' is parented to a {owner.parent_type.lower()}"
@@ -149,35 +163,40 @@ def inexact(obj: bpy.types.Object, bone: str = "") -> str:
         drivers = {driver.data_path for driver in animation.drivers} if animation else set()
         if drivers & {node.prefix + prop for prop, _ in node.channels()}:
             return f"'{node.owner.name}' has drivers on its transform"
-        for fcurve in _channel_fcurves(node).values():
+        for fcurve in curves.of(node).values():
             problem = _curve_problem(fcurve)
             if problem:
                 return problem
     return ""
 
 
-def links(obj: bpy.types.Object, bone: str, frames: np.ndarray) -> list[trail.Link]:
+def links(obj: bpy.types.Object, bone: str, frames: np.ndarray, curves: _Curves | None = None) -> list[trail.Link]:
     """The chain's links with every channel sampled at ``frames`` (scene frames), from its
     F-curves where it has them: call only when ``inexact`` says "". ValueError when a key's
     interpolation is one the core does not evaluate."""
+    curves = curves or _Curves()
     found = nodes(obj, bone)
     slots: list[tuple[int, str, int]] = []
     fcurves: list[bpy.types.FCurve] = []
     values: list[dict[str, np.ndarray]] = []
     for index, node in enumerate(found):
-        curves = _channel_fcurves(node)
+        channel_curves = curves.of(node)
         channels = {}
         for prop, width in node.channels():
             static = np.array(getattr(node.owner, prop), dtype=np.float64)
             channels[prop] = np.repeat(static[None, :width], len(frames), axis=0)
             for channel in range(width):
-                fcurve = curves.get((node.prefix + prop, channel))
+                fcurve = channel_curves.get((node.prefix + prop, channel))
                 if fcurve is not None:
                     slots.append((index, prop, channel))
                     fcurves.append(fcurve)
         values.append(channels)
     if fcurves:
-        keys, offsets = anim_data.read_laid_out(fcurves, skip=("handle_left_type", "handle_right_type", "select"))
+        # Easing matters only to SINE keys: read when there are some.
+        unread = ("handle_left_type", "handle_right_type", "select")
+        keys, offsets = anim_data.read_laid_out(fcurves, skip=unread + ("easing",))
+        if np.any(keys.interpolation == INTERPOLATION_SINE):
+            keys, offsets = anim_data.read_laid_out(fcurves, skip=unread)
         unevaluated = ~np.isin(keys.interpolation, EVALUATED)
         unevaluated[offsets[1:] - 1] = False
         if unevaluated.any():
@@ -227,10 +246,11 @@ def path(scene: bpy.types.Scene, view_layer: bpy.types.ViewLayer, obj: bpy.types
          frames: np.ndarray) -> tuple[np.ndarray, str]:
     """``(positions (F, 3), why_stepped)``: from the keys when that is exact (why_stepped ""),
     else by stepping the frames."""
-    reason = inexact(obj, bone)
+    curves = _Curves()
+    reason = inexact(obj, bone, curves)
     if not reason:
         try:
-            return trail.positions(links(obj, bone, frames)), ""
+            return trail.positions(links(obj, bone, frames, curves)), ""
         except ValueError as error:
             reason = str(error)
     return stepped(scene, view_layer, obj, bone, frames), reason

@@ -42,3 +42,12 @@ def print_ratio(
     ratio = seconds / floor_seconds
     verdict = "" if target is None else f"   target <= {target:g}x: {'met' if ratio <= target else 'MISSED'}"
     print(f"  {name:<48} {seconds * 1e3:9.2f} ms   {ratio:8.2f}x {floor_name}{verdict}")
+
+
+def print_speedup(name: str, seconds: float, floor_name: str, floor_seconds: float, target: float) -> None:
+    """One result line for a case that must beat the floor: its median time and how many times
+    faster than the floor it is, and whether that meets ``target`` ("met" or "MISSED")."""
+    speedup = floor_seconds / seconds
+    verdict = "met" if speedup >= target else "MISSED"
+    print(f"  {name:<48} {seconds * 1e3:9.2f} ms   {speedup:7.1f}x faster than {floor_name}"
+          f"   target >= {target:g}x: {verdict}")

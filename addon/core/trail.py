@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import arrays
-from .interpolation import Keys, evaluate_many
+from .interpolation import Keys, evaluate_alike
 
 #: Blender's rotation modes: the six Euler orders, quaternion (W, X, Y, Z) and axis-angle
 #: (angle, X, Y, Z).
@@ -199,9 +199,62 @@ def chain_matrices(chain: list[Link], start: npt.ArrayLike | None = None) -> np.
     return world
 
 
+def _turned(values: np.ndarray, mode: str, vectors: np.ndarray) -> np.ndarray:
+    """Vectors (F, 3) turned by rotation channels (F, width) in ``mode``: rotation_matrices(values)
+    applied to each, worked out element by element."""
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    if mode in EULER_ORDERS:
+        cosines, sines = np.cos(values).T, np.sin(values).T
+        for letter in mode:
+            cos, sin = cosines["XYZ".index(letter)], sines["XYZ".index(letter)]
+            if letter == "X":
+                y, z = cos * y - sin * z, sin * y + cos * z
+            elif letter == "Y":
+                z, x = cos * z - sin * x, sin * z + cos * x
+            else:
+                x, y = cos * x - sin * y, sin * x + cos * y
+        return np.column_stack([x, y, z])
+    if mode == "QUATERNION":
+        length = np.linalg.norm(values, axis=1, keepdims=True)
+        unit = np.where(length > 0, values / np.where(length > 0, length, 1.0), [1.0, 0.0, 0.0, 0.0])
+        w, axis = unit[:, :1], unit[:, 1:]
+        twice = 2.0 * np.cross(axis, vectors)
+        return vectors + w * twice + np.cross(axis, twice)
+    angle, axis = values[:, 0:1], values[:, 1:]
+    length = np.linalg.norm(axis, axis=1, keepdims=True)
+    unit = axis / np.where(length > 0, length, 1.0)
+    angle = np.where(length > 0, angle, 0.0)
+    cos, sin = np.cos(angle), np.sin(angle)
+    return (vectors * cos + np.cross(unit, vectors) * sin
+            + unit * np.sum(unit * vectors, axis=1, keepdims=True) * (1.0 - cos))
+
+
 def positions(chain: list[Link], start: npt.ArrayLike | None = None) -> np.ndarray:
-    """The tip's world position (F, 3) at every frame: the origin of chain_matrices."""
-    return chain_matrices(chain, start)[:, :3, 3]
+    """The tip's world position (F, 3) at every frame: the origin of chain_matrices, carried from
+    the tip to the root one link at a time (a point through each transform, no matrix products)."""
+    if not chain:
+        raise ValueError("chain must have at least one link")
+    frames = None
+    for index, link in enumerate(chain):
+        frames = _checked_link(link, frames, index)
+    point = np.zeros((frames, 3))
+    for link in reversed(chain):
+        scale = np.asarray(link.scale, dtype=np.float64)
+        if link.delta_scale is not None:
+            scale = scale * link.delta_scale
+        point = _turned(np.asarray(link.rotation, dtype=np.float64), link.mode, point * scale)
+        if link.delta_rotation is not None:
+            point = _turned(np.asarray(link.delta_rotation, dtype=np.float64), link.mode, point)
+        if link.use_location:
+            point = point + link.location
+            if link.delta_location is not None:
+                point = point + link.delta_location
+        before = np.asarray(link.before, dtype=np.float64)
+        point = point @ before[:3, :3].T + before[:3, 3]
+    if start is not None:
+        start = arrays.array(start, "start", (4, 4))
+        point = point @ start[:3, :3].T + start[:3, 3]
+    return point
 
 
 def location_jacobian(chain: list[Link], frame: int, start: npt.ArrayLike | None = None) -> np.ndarray:
@@ -235,21 +288,33 @@ def _one_frame(link: Link, frame: int) -> Link:
 def sample_channels(keys: Keys, offsets: npt.ArrayLike, frames: npt.ArrayLike) -> np.ndarray:
     """Every curve's value at every frame, (curves, F): ``keys`` are the curves laid end to end
     (curve c at rows ``offsets[c]:offsets[c + 1]``, each with at least one key), evaluated as
-    Blender evaluates them (core.interpolation.evaluate) in one call; a one-key curve is its
-    key's value everywhere."""
+    Blender evaluates them (core.interpolation.evaluate); a one-key curve is its key's value
+    everywhere. Curves keyed alike (the channels of one property, usually) are evaluated together,
+    their timing worked out once (evaluate_alike)."""
     offsets = np.asarray(offsets, dtype=np.int64)
     samples = arrays.array(frames, "frames", (None,))
     lengths = np.diff(offsets)
     if offsets.ndim != 1 or len(offsets) < 1 or offsets[0] != 0 or np.any(lengths < 1) \
             or offsets[-1] != len(keys.co):
         raise ValueError("offsets must start at 0, rise by at least 1 a curve and end at the key count")
-    curves = len(lengths)
-    out = np.empty((curves, len(samples)))
-    lone = lengths == 1
-    out[lone] = keys.co[offsets[:-1][lone], 1][:, None]
-    several = np.flatnonzero(~lone)
-    if len(several):
-        curve = np.repeat(several, len(samples))
-        out[several] = evaluate_many(keys, offsets, np.tile(samples, len(several)), curve).reshape(
-            len(several), len(samples))
+    out = np.empty((len(lengths), len(samples)))
+    lone = np.flatnonzero(lengths == 1)
+    out[lone] = keys.co[offsets[lone], 1][:, None]
+    timing = np.column_stack([keys.co[:, 0], keys.handle_left[:, 0], keys.handle_right[:, 0],
+                              keys.interpolation, keys.easing])
+    for length in np.unique(lengths[lengths > 1]).tolist():
+        curves = np.flatnonzero(lengths == length)
+        rows = timing[offsets[curves][:, None] + np.arange(length)]
+        # Split into curves keyed alike: those with the first remaining curve's timing, and so on
+        # (a few passes: a rig's channels are mostly keyed together).
+        while len(curves):
+            same = (rows == rows[0]).all(axis=(1, 2))
+            members, curves, rows = curves[same], curves[~same], rows[~same]
+            chosen = (offsets[members][:, None] + np.arange(length)).ravel()
+            alike = Keys(**{name: getattr(keys, name)[chosen] for name in _FIELDS})
+            out[members] = evaluate_alike(alike, len(members), samples)
     return out
+
+
+_FIELDS = ("co", "handle_left", "handle_right", "interpolation", "easing", "handle_left_type",
+           "handle_right_type", "select")

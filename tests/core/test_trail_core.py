@@ -145,3 +145,48 @@ def test_clamped_range():
         trail.clamped_range(1, -1, 3)
     with pytest.raises(ValueError, match="^current must be a whole number"):
         trail.clamped_range(1.5, 1, 3)
+
+
+def test_positions_carry_the_origin_as_the_matrices_do():
+    rng = np.random.default_rng(12)
+    chain = random_chain(rng, 20)
+    chain[1].delta_rotation = rng.normal(size=(20, 4))
+    chain[1].delta_scale = rng.uniform(0.5, 2, (20, 3))
+    chain[0].delta_location = rng.normal(size=(20, 3))
+    chain.append(trail.Link(before=np.eye(4), location=rng.normal(size=(20, 3)), rotation=rng.normal(size=(20, 3)),
+                            mode="YZX", scale=rng.uniform(0.5, 2, (20, 3)), use_location=False))
+    start = np.eye(4)
+    start[:3, :3] = trail.euler_matrices([0.3, 0.2, 0.1], "XYZ") * 2.0
+    start[:3, 3] = [1, 2, 3]
+    assert np.allclose(trail.positions(chain, start), trail.chain_matrices(chain, start)[:, :3, 3], atol=1e-12)
+    assert np.allclose(trail.positions(chain[:1]), trail.chain_matrices(chain[:1])[:, :3, 3], atol=1e-12)
+
+
+def test_evaluate_alike_is_evaluate_curve_by_curve():
+    from core.interpolation import evaluate, evaluate_alike
+
+    rng = np.random.default_rng(21)
+    frames = np.cumsum(rng.uniform(0.5, 4.0, 12))
+    curves = []
+    timing = Keys.from_points(frames, rng.normal(size=12))
+    timing.interpolation = rng.choice([0, 1, 2, 12], 12)
+    timing.easing = rng.choice([0, 1, 2, 3], 12)
+    timing.handle_right[:, 0] += rng.uniform(-0.2, 1.5, 12)  # some overlap: corrected as Blender does
+    for _ in range(5):
+        curve = timing.copy()
+        offset = rng.normal(size=12)
+        for name in ("co", "handle_left", "handle_right"):
+            getattr(curve, name)[:, 1] = getattr(curve, name)[:, 1] * rng.uniform(0.5, 2) + offset
+        curves.append(curve)
+    laid = Keys(**{name: np.concatenate([getattr(curve, name) for curve in curves]) for name in
+                   ("co", "handle_left", "handle_right", "interpolation", "easing", "handle_left_type",
+                    "handle_right_type", "select")})
+    samples = np.concatenate([np.linspace(frames[0] - 3, frames[-1] + 3, 400), frames, frames + 5e-5])
+    together = evaluate_alike(laid, 5, samples)
+    for row, curve in zip(together, curves):
+        assert np.allclose(row, evaluate(curve, samples), rtol=0, atol=1e-13)
+    laid.co[13, 0] += 0.01
+    with pytest.raises(ValueError, match="^keys: the curves differ in their co frames"):
+        evaluate_alike(laid, 5, samples)
+    with pytest.raises(ValueError, match="^count must divide the 60 keys"):
+        evaluate_alike(laid, 7, samples)

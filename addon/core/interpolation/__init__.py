@@ -51,7 +51,7 @@ from .planners import (
     plan, plan_many,
 )
 from .evaluation import (
-    evaluate_hermite, EVALUATED, evaluate, evaluate_many,
+    evaluate_hermite, EVALUATED, evaluate, evaluate_many, evaluate_alike,
 )
 
 __all__ = [
@@ -102,4 +102,5 @@ __all__ = [
     "EVALUATED",
     "evaluate",
     "evaluate_many",
+    "evaluate_alike",
 ]

@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import basis
 from .data import (
-    EASING_EASE_IN_OUT, EASING_EASE_OUT, INTERPOLATION_BEZIER, INTERPOLATION_CONSTANT,
+    _KEY_FIELDS, EASING_EASE_IN_OUT, EASING_EASE_OUT, INTERPOLATION_BEZIER, INTERPOLATION_CONSTANT,
     INTERPOLATION_LINEAR, INTERPOLATION_SINE, KEY_SNAP, Keys, _checked, _curves, _finite,
     _slope_array,
 )
@@ -194,6 +194,92 @@ def _evaluate_at(
     closer_before = np.abs(flat - key_frames[after - 1]) <= np.abs(key_frames[after] - flat)
     nearest = np.where(closer_before, after - 1, after)
     return np.where(np.abs(flat - key_frames[nearest]) < KEY_SNAP, numbers[nearest], result)
+
+
+def evaluate_alike(keys: Keys, count: int, frames: np.ndarray) -> np.ndarray:
+    """evaluate() of ``count`` curves laid end to end that share their timing (the same key frames,
+    handle frames, interpolations and easings; only the values differ), at the same ``frames``
+    (m,): (count, m), evaluate()'s values curve by curve to rounding (~1e-16 of the values).
+    Everything that depends on timing alone (segments, Bézier parameters, easing, snapping) is
+    worked out once, as weights of each segment's key and handle values."""
+    if not isinstance(keys, Keys):
+        raise ValueError(f"keys must be a Keys, got {type(keys).__name__}")
+    samples = np.asarray(frames, dtype=float)
+    _finite(samples, "frames")
+    if samples.ndim != 1:
+        raise ValueError(f"frames must be 1-D, got shape {samples.shape}")
+    total = len(keys.co)
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1 or total % count:
+        raise ValueError(f"count must divide the {total} keys into curves, got {count!r}")
+    length = total // count
+    # The first curve's timing is checked as evaluate() checks a curve; the others must share it.
+    first = _checked(Keys(**{name: getattr(keys, name)[:length] for name in _KEY_FIELDS}))
+    keys = Keys(**{name: np.asarray(getattr(keys, name)) for name in _KEY_FIELDS})
+    for name in ("co", "handle_left", "handle_right"):
+        if not np.isfinite(getattr(keys, name)).all():
+            raise ValueError(f"keys: {name} must be finite")
+    shared = [(f"{name} frames", getattr(keys, name)[:, 0]) for name in ("co", "handle_left", "handle_right")]
+    shared += [(name, getattr(keys, name)) for name in ("interpolation", "easing")]
+    for what, column in shared:
+        if not (column.reshape(count, length) == column[:length]).all():
+            raise ValueError(f"keys: the curves differ in their {what}")
+    timing = first.co[:, 0]
+    unsupported = ~np.isin(first.interpolation[:-1], EVALUATED)
+    if unsupported.any():
+        index = int(np.flatnonzero(unsupported)[0])
+        raise ValueError(f"keys: evaluate supports CONSTANT, LINEAR, BEZIER and SINE; key {index} has "
+                         f"interpolation {int(first.interpolation[index])}")
+    # Every mode's value is a weighted sum of the segment's key values and inner handle values
+    # (v_k, right handle of k, left handle of k + 1, v_{k+1}), with weights from timing alone.
+    segment = _segment_of(timing, samples)
+    start = timing[segment]
+    x = np.clip((samples - start) / (timing[segment + 1] - start), 0.0, 1.0)
+    mode = first.interpolation[segment]
+    weights = np.zeros((4, len(samples)))
+    weights[0] = np.where(mode == INTERPOLATION_LINEAR, 1.0 - x, 1.0)
+    weights[3] = np.where(mode == INTERPOLATION_LINEAR, x, 0.0)
+    sine = np.flatnonzero(mode == INTERPOLATION_SINE)
+    eased = _sine_values(np.zeros(len(sine)), np.ones(len(sine)), x[sine], first.easing[segment[sine]])
+    weights[0, sine], weights[3, sine] = 1.0 - eased, eased
+    bezier = np.flatnonzero(mode == INTERPOLATION_BEZIER)
+    k = segment[bezier]
+    left_x, right_x = first.handle_left[:, 0], first.handle_right[:, 0]
+    # BKE_fcurve_correct_bezpart, as _bezier_values applies it.
+    span = timing[k + 1] - timing[k]
+    total_length = np.abs(timing[k] - right_x[k]) + np.abs(timing[k + 1] - left_x[k + 1])
+    factor = np.where(total_length > span, span / np.where(total_length > 0, total_length, 1.0), 1.0)
+    u = _solve_parameter(timing[k], timing[k] + factor * (right_x[k] - timing[k]),
+                         timing[k + 1] + factor * (left_x[k + 1] - timing[k + 1]), timing[k + 1], samples[bezier])
+    w = 1.0 - u
+    bernstein = (w * w * w, 3.0 * w * w * u, 3.0 * w * u * u, u * u * u)
+    weights[:, bezier] = [bernstein[0] + bernstein[1] * (1.0 - factor), bernstein[1] * factor,
+                          bernstein[2] * factor, bernstein[2] * (1.0 - factor) + bernstein[3]]
+    # Outside the keys, and within KEY_SNAP of one, the key's own value.
+    after = np.clip(np.searchsorted(timing, samples), 1, length - 1)
+    closer_before = np.abs(samples - timing[after - 1]) <= np.abs(timing[after] - samples)
+    nearest = np.where(closer_before, after - 1, after)
+    held = np.where(samples <= timing[0], 0, np.where(samples >= timing[-1], length - 1, -1))
+    held = np.where(np.abs(samples - timing[nearest]) < KEY_SNAP, nearest, held)
+    at_key = held >= 0
+    left, right = np.where(at_key, held, segment), np.where(at_key, held, segment + 1)
+    weights[:, at_key] = [[1.0], [0.0], [0.0], [0.0]]
+    # Keys as rows (length, count): a sample's gather is then one contiguous row per key.
+    values = keys.co[:, 1].reshape(count, length).T.copy()
+    right_handles = keys.handle_right[:, 1].reshape(count, length).T.copy()
+    left_handles = keys.handle_left[:, 1].reshape(count, length).T.copy()
+    weights = weights[:, :, None]
+    out = np.empty((count, len(samples)))
+    # In blocks of samples: small temporaries are reused, where large ones cost page faults.
+    for first_sample in range(0, len(samples), _BLOCK):
+        block = slice(first_sample, first_sample + _BLOCK)
+        low, high = left[block], right[block]
+        out[:, block] = (weights[0, block] * values[low] + weights[1, block] * right_handles[low]
+                         + weights[2, block] * left_handles[high] + weights[3, block] * values[high]).T
+    return out
+
+
+#: Samples per block in evaluate_alike.
+_BLOCK = 128
 
 
 def curve_ranks(frames: np.ndarray, curve: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
