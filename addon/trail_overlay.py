@@ -65,10 +65,10 @@ class Trail:
     pending: list[int] = field(default_factory=list)
 
 
-#: (object name, bone) → Trail; GPU batches by the same key; stepped positions kept across range
-#: moves, (object name, bone) → {frame: position}.
+#: (object name, bone) → Trail; the GPU batches of the trails shown; stepped positions kept
+#: across range moves, (object name, bone) → {frame: position}.
 _cache: dict[tuple[str, str], Trail] = {}
-_batches: dict[tuple[str, str], tuple] = {}
+_batches: dict[str, dict] = {}
 _stepped: dict[tuple[str, str], dict[float, np.ndarray]] = {}
 #: The key point the trail editor has under the cursor: (object name, bone, frame), or None.
 hover: tuple[str, str, float] | None = None
@@ -152,7 +152,6 @@ def ensure(context: bpy.types.Context) -> list[Trail]:
     keys = {(obj.name, bone) for obj, bone in wanted}
     for key in [key for key in _cache if key not in keys]:
         del _cache[key]
-        _batches.pop(key, None)
     for obj, bone in wanted:
         if (obj.name, bone) not in _cache:
             _cache[obj.name, bone] = compute(scene, obj, bone)
@@ -185,7 +184,6 @@ def _step() -> float | None:
                 frame = float(item.frames[row])
                 scene.frame_set(int(frame))
                 item.positions[row] = known[frame] = trails.world_position(obj, item.bone, context.view_layer.depsgraph)
-            _batches.pop((item.name, item.bone), None)
     finally:
         scene.frame_set(current, subframe=subframe)
         _state["busy"] = False
@@ -324,34 +322,41 @@ def draw_view() -> None:
     gpu.state.blend_set("ALPHA")
     gpu.state.depth_test_set("NONE")
     viewport = gpu.state.viewport_get()[2:]
-    for item in ensure(context):
-        key = (item.name, item.bone)
-        batches = None if clipping else _batches.get(key)
-        if batches is None:
-            data = vertex_data(item, scene.frame_current, colours, settings.speed, _inside(item.positions, region_3d))
-            batches = {name: _batch(shaders["point"], "POINTS", data[name]) for name in ("ticks", "keys", "current")}
-            batches["line"] = _batch(shaders["line"], "LINES", data["segments"], data["colours"])
-            if not clipping:
-                _batches[key] = batches
-        shaders["line"].bind()
-        shaders["line"].uniform_float("viewportSize", viewport)
-        shaders["line"].uniform_float("lineWidth", 2.0)
-        batches["line"].draw(shaders["line"])
-        point = shaders["point"]
-        point.bind()
-        for name, size, colour in (("ticks", 4.0, colours["after"]), ("keys", 9.0, colours["key"]),
-                                   ("current", 10.0, colours["current"])):
-            if name == "ticks" and not settings.ticks:
-                continue
-            gpu.state.point_size_set(size)
-            point.uniform_float("color", colour)
-            batches[name].draw(point)
-        if hover is not None and hover[:2] == key:
-            rows = np.flatnonzero(item.frames == hover[2])
-            if len(rows) and not np.isnan(item.positions[rows[0], 0]):
-                gpu.state.point_size_set(14.0)
-                point.uniform_float("color", colours["hover"])
-                _batch(point, "POINTS", item.positions[rows[:1]].astype(np.float32)).draw(point)
+    items = ensure(context)
+    # One batch of each kind for every trail shown, kept until a trail or the frame changes.
+    key = (tuple(id(item) for item in items), scene.frame_current, settings.speed)
+    batches = None if clipping else _batches.get("shown")
+    if batches is None or batches["key"] != key:
+        parts = [vertex_data(item, scene.frame_current, colours, settings.speed, _inside(item.positions, region_3d))
+                 for item in items]
+        data = {name: np.concatenate([part[name] for part in parts] or [np.zeros((0, width), np.float32)])
+                for name, width in (("segments", 3), ("colours", 4), ("ticks", 3), ("keys", 3), ("current", 3))}
+        batches = {name: _batch(shaders["point"], "POINTS", data[name]) for name in ("ticks", "keys", "current")}
+        batches["line"] = _batch(shaders["line"], "LINES", data["segments"], data["colours"])
+        batches["key"] = key
+        if not clipping:
+            _batches["shown"] = batches
+    line = shaders["line"]
+    line.bind()
+    line.uniform_float("viewportSize", viewport)
+    line.uniform_float("lineWidth", 2.0)
+    batches["line"].draw(line)
+    point = shaders["point"]
+    point.bind()
+    for name, size, colour in (("ticks", 4.0, colours["after"]), ("keys", 9.0, colours["key"]),
+                               ("current", 10.0, colours["current"])):
+        if name == "ticks" and not settings.ticks:
+            continue
+        gpu.state.point_size_set(size)
+        point.uniform_float("color", colour)
+        batches[name].draw(point)
+    hovered = _cache.get(hover[:2]) if hover is not None else None
+    if hovered is not None:
+        rows = np.flatnonzero(hovered.frames == hover[2])
+        if len(rows) and not np.isnan(hovered.positions[rows[0], 0]):
+            gpu.state.point_size_set(14.0)
+            point.uniform_float("color", colours["hover"])
+            _batch(point, "POINTS", hovered.positions[rows[:1]].astype(np.float32)).draw(point)
     gpu.state.point_size_set(1.0)
     gpu.state.blend_set("NONE")
 

@@ -173,6 +173,9 @@ def open_shot(shot: Shot, maximized: bool = True) -> Iterator[float]:
     yield from redrawn(shot.editor)
     yield from widen_sidebar(shot.editor)
     yield from choose_tab(shot)
+    if shot.select is not None:
+        shot.select(bpy.context)
+        yield from redrawn(shot.editor)
 
 
 def copied_under(x: int, y: int, key: str, wait: float = 2 * PROBE_WAIT) -> Iterator[float]:

@@ -34,6 +34,9 @@ class Shot:
     #: The regions of the editor the picture is cropped to: by default the main region ("WINDOW",
     #: which holds the redo panel) and the sidebar ("UI"); also "HEADER", "CHANNELS", "TOOLS", ...
     regions: tuple[str, ...] = ("WINDOW", "UI")
+    #: Called once the window is arranged (dragging the sidebar's edge can box-select in the
+    #: viewport): the selection the shot needs, made again; None when it needs none.
+    select: Callable[[bpy.types.Context], None] | None = None
 
 
 # A ball dropped from 4 m, bouncing lower and quicker each time, rolling along x.
@@ -94,6 +97,56 @@ def face_and_brow(context: bpy.types.Context) -> None:
     context.view_layer.objects.active = brow
 
 
+def select_hand(context: bpy.types.Context) -> None:
+    """The Arm's Hand the only selected bone, and the active one."""
+    arm = bpy.data.objects["Arm"]
+    for pose_bone in arm.pose.bones:
+        selected = pose_bone.name == "Hand"
+        if "select" in bpy.types.PoseBone.bl_rna.properties:  # Blender 5.0 moved it from the Bone
+            pose_bone.select = selected
+        else:
+            pose_bone.bone.select = selected
+    arm.data.bones.active = arm.data.bones["Hand"]
+
+
+def swinging_arm(context: bpy.types.Context) -> None:
+    """An arm (Shoulder > Elbow, connected, > Hand) swinging and bending over 48 frames, the Hand
+    keyed on its location at 1, 12, 24, 36 and 48; in Pose Mode with the Hand selected, at frame 18,
+    its motion trail shown 20 frames back and 30 ahead."""
+    arm = bpy.data.objects.new("Arm", bpy.data.armatures.new("Arm"))
+    context.scene.collection.objects.link(arm)
+    context.view_layer.objects.active = arm
+    arm.select_set(True)
+    with context.temp_override(window=context.window_manager.windows[0], active_object=arm, object=arm):
+        bpy.ops.object.mode_set(mode="EDIT")
+        bones = arm.data.edit_bones
+        shoulder = bones.new("Shoulder")
+        shoulder.head, shoulder.tail = (0.0, 0.0, 0.0), (0.0, 0.0, 1.6)
+        elbow = bones.new("Elbow")
+        elbow.head, elbow.tail, elbow.parent, elbow.use_connect = (0.0, 0.0, 1.6), (0.0, 0.0, 3.0), shoulder, True
+        hand = bones.new("Hand")
+        hand.head, hand.tail, hand.parent = (0.0, 0.0, 3.0), (0.0, 0.0, 3.5), elbow
+        bpy.ops.object.mode_set(mode="POSE")
+    poses = ((1, (0.0, 0.0, -0.6), (0.4, 0.0, 0.0), (0.0, 0.0, 0.0)),
+             (12, (0.5, 0.0, 0.2), (0.9, 0.0, 0.0), (0.0, 0.2, 0.3)),
+             (24, (0.2, 0.0, 0.9), (0.2, 0.0, 0.0), (0.3, 0.0, 0.0)),
+             (36, (-0.4, 0.0, 0.4), (1.1, 0.0, 0.0), (0.0, -0.2, -0.3)),
+             (48, (0.0, 0.0, -0.6), (0.4, 0.0, 0.0), (0.0, 0.0, 0.0)))
+    for frame, shoulder_turn, elbow_turn, hand_offset in poses:
+        for name, turn in (("Shoulder", shoulder_turn), ("Elbow", elbow_turn)):
+            pose_bone = arm.pose.bones[name]
+            pose_bone.rotation_mode = "XYZ"
+            pose_bone.rotation_euler = turn
+            pose_bone.keyframe_insert("rotation_euler", frame=frame)
+        arm.pose.bones["Hand"].location = hand_offset
+        arm.pose.bones["Hand"].keyframe_insert("location", frame=frame)
+    select_hand(context)
+    context.scene.frame_start, context.scene.frame_end = 1, 48
+    context.scene.frame_set(18)
+    settings = context.scene.keyrig_trail
+    settings.before, settings.after, settings.show = 20, 30, True
+
+
 SHOTS = [
     Shot("graph-editor-interpolate", "GRAPH_EDITOR", bouncing_ball,
          "keyrig.interpolate", dict(mode="TCB", tension=0.3, bias=-0.3)),
@@ -105,4 +158,5 @@ SHOTS = [
          "keyrig.retime_fps", dict(fps_to=30.0)),
     Shot("view-3d-ffd", "VIEW_3D", suzanne, "keyrig.ffd_add", dict(resolution=(3, 4, 5), basis="BERNSTEIN")),
     Shot("view-3d-wire", "VIEW_3D", face_and_brow, "keyrig.wire_add", dict(radius=0.6, scale=1.2)),
+    Shot("view-3d-trail", "VIEW_3D", swinging_arm, select=select_hand),
 ]

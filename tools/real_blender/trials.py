@@ -18,7 +18,7 @@ from driving import (
     last_operator, open_redo_panel, open_shot, redrawn, region_of, screen_box, settled, type_into, window,
     xdotool,
 )
-from shots import Shot, face_and_brow, suzanne
+from shots import Shot, face_and_brow, select_hand, suzanne, swinging_arm
 
 
 def keyed_cube(context: bpy.types.Context) -> None:
@@ -654,5 +654,175 @@ def wire_trial(out: Path) -> Iterator[float]:
         print(f"keyrig-gui: the Wire panel's {name} button ran ({before} → {after}); undone and redone")
 
 
+def hand_keys() -> list[bytes]:
+    """The bytes of every key and handle of the Hand's location channels, looked up afresh."""
+    from bl_ext.user_default.keyrig import anim_data
+
+    found = []
+    for fcurve in anim_data.assigned_action(bpy.data.objects["Arm"])[1]:
+        if fcurve.data_path == 'pose.bones["Hand"].location':
+            for name in ("co", "handle_left", "handle_right"):
+                values = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+                fcurve.keyframe_points.foreach_get(name, values)
+                found.append(values.tobytes())
+    return found
+
+
+def hand_at(frame: int) -> np.ndarray:
+    """The Hand's head in world space at ``frame`` (the scene's frame left as it was)."""
+    from bl_ext.user_default.keyrig import trails
+
+    scene = bpy.context.scene
+    current = scene.frame_current
+    scene.frame_set(frame)
+    position = trails.world_position(bpy.data.objects["Arm"], "Hand", bpy.context.evaluated_depsgraph_get())
+    scene.frame_set(current)
+    return position
+
+
+def trail_point(editor: str, frame: int) -> tuple[int, int]:
+    """Where the Hand's trail point at ``frame`` is on the X screen."""
+    from bpy_extras.view3d_utils import location_3d_to_region_2d
+
+    region = region_of(editor, "WINDOW")
+    place = location_3d_to_region_2d(region, region.data, hand_at(frame))
+    left, _, _, bottom = screen_box(region)
+    return left + round(place.x), bottom - round(place.y)
+
+
+def dragged(start: tuple[int, int], step: tuple[int, int], then: str) -> Iterator[float]:
+    """Hover a trail key point, press, drag in six steps, then "release" or press a key."""
+    xdotool("mousemove", *start)
+    yield EVENTS
+    xdotool("mousedown", 1)
+    yield EVENTS
+    for count in range(1, 7):
+        xdotool("mousemove", start[0] + step[0] * count, start[1] + step[1] * count)
+        yield 0.1
+    yield EVENTS
+    if then == "release":
+        xdotool("mouseup", 1)
+    else:
+        xdotool("key", then)
+        xdotool("mouseup", 1)
+    yield EVENTS
+
+
+def pixels_differing(first: Path, second: Path, box: tuple[int, int, int, int]) -> int:
+    """How many pixels differ between two screenshots inside box (left, top, right, bottom)."""
+    left, top, right, bottom = box
+    crop = f"{right - left}x{bottom - top}+{left}+{top}"
+    result = subprocess.run(["compare", "-metric", "AE", "(", first, "-crop", crop, ")", "(", second, "-crop", crop,
+                             ")", "null:"], capture_output=True, text=True)
+    return int(float(result.stderr.split()[0]))
+
+
+def draw_times(editor: str, rebuild: bool, count: int = 30) -> Iterator[float]:
+    """The median time of the trail draw handler over ``count`` redraws of the viewport, with its
+    batches cached, or rebuilt every time."""
+    import time
+
+    from bl_ext.user_default.keyrig import trail_overlay
+
+    samples: list[float] = []
+
+    def timed() -> None:
+        if rebuild:
+            trail_overlay._batches.clear()
+        start = time.perf_counter()
+        trail_overlay.draw_view()
+        samples.append(time.perf_counter() - start)
+
+    handle = bpy.types.SpaceView3D.draw_handler_add(timed, (), "WINDOW", "POST_VIEW")
+    try:
+        while len(samples) < count:
+            editor_area(editor).tag_redraw()
+            yield 0.05
+    finally:
+        bpy.types.SpaceView3D.draw_handler_remove(handle, "WINDOW")
+    return float(np.median(samples))
+
+
+def trail_trial(out: Path) -> Iterator[float]:
+    """The Hand's motion trail is drawn (Shift+Ctrl+T hides and shows it, a shortcut Blender's own
+    key map leaves free); the Trail panel's Edit Trail, then a drag of the Hand's key point at
+    frame 24 moves its location keys there and nowhere else, Ctrl+Z and Ctrl+Shift+Z undo and redo
+    it; Shift+Ctrl+E, a drag and Esc leave every key as it was. Then the draw handler is timed
+    with 10 trails of 250 frames."""
+    editor = "VIEW_3D"
+    yield from open_shot(Shot("trail-trial", editor, swinging_arm, select=select_hand), maximized=False)
+    default = bpy.context.window_manager.keyconfigs.default
+    for name in ("3D View", "3D View Generic", "Object Mode", "Pose", "Object Non-modal", "Window", "Screen", "Frames"):
+        taken = [(item.idname, item.type) for item in default.keymaps[name].keymap_items
+                 if item.type in "TE" and item.ctrl and item.shift and not item.alt and not item.oskey]
+        if taken:
+            raise RuntimeError(f"Shift+Ctrl+T/E is taken in Blender's {name} key map: {taken}")
+    viewport = screen_box(region_of(editor, "WINDOW"))
+    xdotool("mousemove", (viewport[0] + viewport[2]) // 2, (viewport[1] + viewport[3]) // 2)
+    yield from redrawn(editor)
+    capture(out / "trail-shown.png")
+    xdotool("key", "shift+ctrl+t")
+    if not (yield from settled(lambda: not bpy.context.scene.keyrig_trail.show)):
+        raise RuntimeError("Shift+Ctrl+T did not hide the trail")
+    yield from redrawn(editor)
+    capture(out / "trail-hidden.png")
+    drawn = pixels_differing(out / "trail-shown.png", out / "trail-hidden.png", viewport)
+    if drawn < 200:
+        raise RuntimeError(f"the trail changes only {drawn} pixels of the viewport")
+    xdotool("key", "shift+ctrl+t")
+    if not (yield from settled(lambda: bpy.context.scene.keyrig_trail.show)):
+        raise RuntimeError("Shift+Ctrl+T did not show the trail again")
+    print(f"keyrig-gui: the Hand's trail is drawn ({drawn} pixels); Shift+Ctrl+T hides and shows it")
+    before_keys, before_hand = hand_keys(), hand_at(24)
+    found = yield from find_buttons(editor, "UI", lambda command: command.startswith("bpy.ops.keyrig.trail_edit("), 1)
+    yield from click(*next(iter(found.values())))
+    yield from dragged(trail_point(editor, 24), (-10, -8), "release")
+    if not (yield from settled(lambda: hand_keys() != before_keys)):
+        raise RuntimeError("dragging the trail's key point at frame 24 changed no key")
+    moved_keys, moved_hand = hand_keys(), hand_at(24)
+    if last_operator().bl_idname != "KEYRIG_OT_trail_edit" or np.linalg.norm(moved_hand - before_hand) < 0.05:
+        raise RuntimeError(f"{last_operator().bl_idname} moved the Hand at frame 24 by {moved_hand - before_hand}")
+    others = [hand_at(frame) for frame in (12, 36)]
+    capture(out / "trail-dragged.png")
+    yield from undone_and_redone("a drag of the trail", hand_keys, before_keys, moved_keys)
+    print(f"keyrig-gui: the panel's Edit Trail and a drag moved the Hand at frame 24 by "
+          f"{np.round(moved_hand - before_hand, 3)} (frames 12 and 36 at {np.round(others, 3).tolist()}); "
+          "undone and redone")
+    xdotool("mousemove", (viewport[0] + viewport[2]) // 2, (viewport[1] + viewport[3]) // 2)
+    yield EVENTS
+    xdotool("key", "shift+ctrl+e")
+    yield EVENTS
+    yield from dragged(trail_point(editor, 36), (12, 6), "Escape")
+    yield from redrawn(editor)
+    if hand_keys() != moved_keys:
+        raise RuntimeError("Esc during a drag left the keys changed")
+    print("keyrig-gui: Shift+Ctrl+E, a drag and Esc left every key byte for byte")
+    # Ten trails of 250 frames, to time the draw handler.
+    bpy.ops.object.mode_set(mode="OBJECT")
+    rng = np.random.default_rng(2)
+    for index in range(10):
+        flyer = bpy.data.objects.new(f"Flyer{index}", None)
+        bpy.context.scene.collection.objects.link(flyer)
+        for frame in range(1, 251, 25):
+            flyer.location = rng.normal(size=3) * 2
+            flyer.keyframe_insert("location", frame=frame)
+    for obj in bpy.context.scene.objects:
+        obj.select_set(obj.name.startswith("Flyer"))
+    settings = bpy.context.scene.keyrig_trail
+    settings.before, settings.after = 125, 124
+    bpy.context.scene.frame_set(125)
+    yield from redrawn(editor)
+    from bl_ext.user_default.keyrig import trail_overlay
+
+    shown = sorted((item.name, len(item.frames)) for item in trail_overlay.cached())
+    if shown != [(f"Flyer{index}", 250) for index in range(10)]:
+        raise RuntimeError(f"10 selected flyers show the trails {shown}")
+    cached = yield from draw_times(editor, rebuild=False)
+    rebuilt = yield from draw_times(editor, rebuild=True)
+    print(f"keyrig-gui: the trail draw handler with 10 trails of 250 frames: {cached * 1e3:.2f} ms with its "
+          f"batches cached, {rebuilt * 1e3:.2f} ms rebuilding them (target <= 2 ms: "
+          f"{'met' if cached <= 0.002 else 'MISSED'} cached, {'met' if rebuilt <= 0.002 else 'MISSED'} rebuilt)")
+
+
 TRIALS = (frame_rate_trial, retime_panel_trial, tooltips_trial, shortcuts_trial, presets_trial, ffd_trial,
-          shared_cage_trial, wire_trial)
+          shared_cage_trial, wire_trial, trail_trial)
