@@ -93,26 +93,54 @@ def _owner(obj: bpy.types.Object, bone: str) -> bpy.types.bpy_struct:
     return pose_bone
 
 
-def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
-    """The location keys of object ``name`` (its bone ``bone``) at scene frame ``frame``, checked
-    movable. Refusal saying why not."""
+@dataclass
+class _Keyed:
+    """An object or pose bone whose keys a trail edit changes, checked editable."""
+
+    obj: bpy.types.Object
+    owner: bpy.types.bpy_struct
+    label: str
+    prefix: str
+    fcurves: list
+    clock: tuple[float, float] | None
+
+    def action_frame(self, frame: float) -> float:
+        """The action's frame playing at scene frame ``frame``."""
+        return frame if self.clock is None else (frame - self.clock[1]) / self.clock[0]
+
+
+def _keyed(name: str, bone: str, frame: float) -> _Keyed:
     if not np.isfinite(frame):
         raise Refusal(f"The frame must be a number, got {frame}")
     obj = object_named(name)
     check_editable(obj)
     owner = _owner(obj, bone)
     label = f"bone '{bone}' of '{obj.name}'" if bone else f"'{obj.name}'"
+    action, fcurves, why = anim_data.assigned_action(obj)
+    if action is None or not fcurves:
+        raise Refusal(f"{label} has no keys: {why}")
+    if action.library is not None or not action.is_editable:
+        raise Refusal(f"action '{action.name}' is linked from a library and cannot be changed here")
+    prefix = trails.nodes(obj, bone)[-1].prefix if bone else ""
+    return _Keyed(obj, owner, label, prefix, fcurves, anim_data.tweak_clock(obj))
+
+
+def _check_unlocked(fcurve: bpy.types.FCurve) -> None:
+    if fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
+        raise Refusal(f"{anim_data.curve_label(fcurve)} is locked")
+
+
+def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
+    """The location keys of object ``name`` (its bone ``bone``) at scene frame ``frame``, checked
+    movable. Refusal saying why not."""
+    keyed = _keyed(name, bone, frame)
+    obj, owner, label = keyed.obj, keyed.owner, keyed.label
     locked = [axis for axis, lock in zip("XYZ", owner.lock_location) if lock]
     if locked:
         raise Refusal(f"{label} has its {', '.join(locked)} location locked")
-    action, fcurves, why = anim_data.assigned_action(obj)
-    if action is None or not fcurves:
-        raise Refusal(f"{label} has no location keys: {why}")
-    if action.library is not None or not action.is_editable:
-        raise Refusal(f"action '{action.name}' is linked from a library and cannot be changed here")
-    clock = anim_data.tweak_clock(obj)
-    key_frame = frame if clock is None else (frame - clock[1]) / clock[0]
-    path = (trails.nodes(obj, bone)[-1].prefix if bone else "") + "location"
+    key_frame = keyed.action_frame(frame)
+    fcurves = keyed.fcurves
+    path = keyed.prefix + "location"
     channels = {fcurve.array_index: fcurve for fcurve in fcurves if fcurve.data_path == path}
     found, indices, missing = [], [], []
     saved = []
@@ -123,8 +151,7 @@ def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
         if not len(near):
             missing.append("XYZ"[axis])
             continue
-        if fcurve.lock or (fcurve.group is not None and fcurve.group.lock):
-            raise Refusal(f"{anim_data.curve_label(fcurve)} is locked")
+        _check_unlocked(fcurve)
         found.append(fcurve)
         indices.append(int(near[0]))
         saved.append(points)
@@ -132,6 +159,80 @@ def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
         raise Refusal(f"{label} has no key at frame {frame:g} on location {', '.join(missing)}: "
                       "key all three location channels there first")
     return KeyMove(obj, bone, frame, found, indices, saved)
+
+
+@dataclass
+class KeySlide:
+    """The keys of an object's or pose bone's transform channels at one frame, slid together to
+    another frame between the keys before and after (the pose at the key moves in time)."""
+
+    obj: bpy.types.Object
+    label: str
+    frame: float
+    fcurves: list
+    indices: list[int]
+    saved: list[dict[str, np.ndarray]]
+    #: The scene frames the key may slide to, exclusive: its neighbouring keys on those channels.
+    low: float
+    high: float
+    clock: tuple[float, float] | None
+
+    def slide(self, frame: float) -> float:
+        """The keys (and their handles, by the same time) moved to scene frame ``frame``, clamped
+        within a frame of the neighbouring keys; the frame they are at."""
+        frame = float(np.clip(frame, self.low + 1.0, self.high - 1.0))
+        scale = 1.0 if self.clock is None else self.clock[0]
+        shift = (frame - self.frame) / scale
+        for fcurve, index, saved in zip(self.fcurves, self.indices, self.saved):
+            for name in _KEY_FIELDS:
+                values = saved[name].astype(np.float64)
+                values[2 * index] += shift
+                fcurve.keyframe_points.foreach_set(name, values.astype(np.float32))
+            fcurve.update()
+        self.obj.animation_data.action.update_tag()
+        return frame
+
+    def restore(self) -> None:
+        """Every key and handle of the curves exactly as found, bit for bit."""
+        for fcurve, saved in zip(self.fcurves, self.saved):
+            for name in _KEY_FIELDS:
+                fcurve.keyframe_points.foreach_set(name, saved[name])
+        self.obj.animation_data.action.update_tag()
+
+
+#: The transform properties whose keys slide together.
+_SLID = ("location", "rotation_euler", "rotation_quaternion", "rotation_axis_angle", "scale")
+
+
+def find_slide(name: str, bone: str, frame: float) -> KeySlide:
+    """The keys at scene frame ``frame`` of the object's (its bone's) transform channels, checked
+    slidable: unlocked, with room for at least one frame either way. Refusal saying why not."""
+    keyed = _keyed(name, bone, frame)
+    key_frame = keyed.action_frame(frame)
+    wanted = {keyed.prefix + prop for prop in _SLID}
+    found, indices, saved, low, high = [], [], [], -np.inf, np.inf
+    for fcurve in keyed.fcurves:
+        if fcurve.data_path not in wanted:
+            continue
+        points = read_points(fcurve)
+        frames = points["co"][::2].astype(np.float64)
+        near = np.flatnonzero(np.abs(frames - key_frame) < KEY_SNAP)
+        if not len(near):
+            continue
+        _check_unlocked(fcurve)
+        index = int(near[0])
+        found.append(fcurve)
+        indices.append(index)
+        saved.append(points)
+        low = max(low, frames[index - 1]) if index > 0 else low
+        high = min(high, frames[index + 1]) if index + 1 < len(frames) else high
+    if not found:
+        raise Refusal(f"{keyed.label} has no transform key at frame {frame:g}")
+    if keyed.clock is not None:
+        low, high = low * keyed.clock[0] + keyed.clock[1], high * keyed.clock[0] + keyed.clock[1]
+    if high - low < 2.0 + 1e-6:
+        raise Refusal(f"the key of {keyed.label} at frame {frame:g} has no free frame between its neighbours")
+    return KeySlide(keyed.obj, keyed.label, frame, found, indices, saved, low, high, keyed.clock)
 
 
 def _evaluated(move: KeyMove, context: bpy.types.Context) -> np.ndarray:

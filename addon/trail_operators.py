@@ -69,9 +69,13 @@ def key_under(context: bpy.types.Context, region: bpy.types.Region, mouse: tuple
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
+_HINTS = "X/Y/Z: axis · LMB: confirm · Esc/RMB: cancel"
+
+
 class KEYRIG_OT_trail_edit(bpy.types.Operator):
     """Drag a key point of a motion trail in the view: the key moves with it in the view plane
-    (X, Y or Z keeps it on that axis); click to confirm, Esc or right-click to cancel"""
+    (X, Y or Z keeps it on that axis), or with Alt slides along the trail to another frame; click
+    to confirm, Esc or right-click to cancel"""
 
     bl_idname = "keyrig.trail_edit"
     bl_label = "Edit Trail"
@@ -95,30 +99,27 @@ class KEYRIG_OT_trail_edit(bpy.types.Operator):
         # Started from the sidebar or the header, the mouse is measured in the viewport itself.
         self.area = context.area
         self.region = next(region for region in self.area.regions if region.type == "WINDOW")
-        self.move = None
+        self.move = self.slide = None
         self.axis = ""
         self.mouse = self._mouse(event)
         trail_overlay.hover = key_under(context, self.region, self.mouse)
         context.window_manager.modal_handler_add(self)
-        self._header(context)
+        self._header("Edit Trail: drag a key point (LMB), or slide it in time (Alt+LMB) · " + _HINTS)
         trail_overlay.redraw()
         return {"RUNNING_MODAL"}
 
     def _mouse(self, event: bpy.types.Event) -> tuple[int, int]:
         return event.mouse_x - self.region.x, event.mouse_y - self.region.y
 
-    def _header(self, context: bpy.types.Context, text: str = "") -> None:
-        if not text:
-            text = ("Edit Trail: drag a key point (LMB) · X/Y/Z: axis · LMB: confirm · Esc/RMB: cancel"
-                    if self.move is None else text)
+    def _header(self, text: str | None) -> None:
         self.area.header_text_set(text)
 
-    def _finish(self, context: bpy.types.Context) -> None:
-        self.area.header_text_set(None)
+    def _finish(self) -> None:
+        self._header(None)
         trail_overlay.hover = None
         trail_overlay.redraw()
 
-    def _offset(self, context: bpy.types.Context, mouse: tuple[int, int]) -> np.ndarray:
+    def _offset(self, mouse: tuple[int, int]) -> np.ndarray:
         from bpy_extras.view3d_utils import region_2d_to_location_3d
 
         anchor = self.move.start
@@ -130,27 +131,59 @@ class KEYRIG_OT_trail_edit(bpy.types.Operator):
             offset = axis * float(offset @ axis)
         return offset
 
-    def _drag(self, context: bpy.types.Context, mouse: tuple[int, int]) -> None:
-        offset = self._offset(context, mouse)
+    def _drag(self, mouse: tuple[int, int]) -> None:
+        offset = self._offset(mouse)
         try:
             trail_keys.preview(self.move, offset)
         except Refusal as refusal:
-            self._header(context, f"Edit Trail: {refusal}")
+            self._header(f"Edit Trail: {refusal}")
             return
         self.offset = offset
         trail_overlay.forget({self.move.obj.as_pointer()})
         axis = f" along {self.axis}" if self.axis else ""
-        self._header(context, f"Edit Trail: {self.move.label} frame {self.move.frame:g}: "
-                     f"offset {_vector_text(offset)}{axis} · X/Y/Z: axis · LMB: confirm · Esc/RMB: cancel")
+        self._header(f"Edit Trail: {self.move.label} frame {self.move.frame:g}: offset {_vector_text(offset)}{axis}"
+                     f" · {_HINTS}")
+
+    def _slide_to(self, mouse: tuple[int, int]) -> None:
+        """The key slid to the trail frame (as the trail was when the slide began) nearest the
+        mouse on screen, within its neighbouring keys."""
+        from bpy_extras.view3d_utils import location_3d_to_region_2d
+
+        frames, positions = self.path
+        inside = (frames > self.slide.low) & (frames < self.slide.high) & ~np.isnan(positions[:, 0])
+        best, nearest = self.slide.frame, np.inf
+        for frame, position in zip(frames[inside].tolist(), positions[inside]):
+            place = location_3d_to_region_2d(self.region, self.region.data, position)
+            if place is not None and np.hypot(place.x - mouse[0], place.y - mouse[1]) < nearest:
+                best, nearest = frame, float(np.hypot(place.x - mouse[0], place.y - mouse[1]))
+        self.to_frame = self.slide.slide(best)
+        trail_overlay.forget({self.slide.obj.as_pointer()})
+        self._header(f"Edit Trail: slide the key of {self.slide.label} from frame {self.slide.frame:g} to "
+                     f"{self.to_frame:g} ({self.to_frame - self.slide.frame:+g}) · LMB: confirm · Esc/RMB: cancel")
+
+    def _start(self, context: bpy.types.Context, hovered: tuple[str, str, float], alt: bool, mouse) -> None:
+        if alt:
+            self.slide = trail_keys.find_slide(*hovered)
+            item = trail_overlay._cache[hovered[:2]]
+            self.path = (item.frames.copy(), item.positions.copy())
+            self.to_frame = self.slide.frame
+            self._slide_to(mouse)
+        else:
+            self.move = trail_keys.find(context.scene, *hovered)
+            trail_keys.prepare(self.move, context)
+            self.mouse, self.offset = mouse, np.zeros(3)
+            self._drag(mouse)
+        trail_overlay.hover = hovered
 
     def modal(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         mouse = self._mouse(event)
         if event.type in {"ESC", "RIGHTMOUSE"} and event.value == "PRESS":
-            if self.move is not None:
-                self.move.restore()
-            self._finish(context)
+            for edit in (self.move, self.slide):
+                if edit is not None:
+                    edit.restore()
+            self._finish()
             return {"CANCELLED"}
-        if self.move is None:
+        if self.move is None and self.slide is None:
             if event.type == "MOUSEMOVE":
                 hovered = key_under(context, self.region, mouse)
                 if hovered != trail_overlay.hover:
@@ -159,38 +192,38 @@ class KEYRIG_OT_trail_edit(bpy.types.Operator):
                 return {"RUNNING_MODAL"}
             if event.type == "LEFTMOUSE" and event.value == "PRESS":
                 hovered = key_under(context, self.region, mouse)
-                if hovered is None:
-                    return {"RUNNING_MODAL"}
-                try:
-                    self.move = trail_keys.find(context.scene, *hovered)
-                    trail_keys.prepare(self.move, context)
-                except Refusal as refusal:
-                    self.move = None
-                    self._header(context, f"Edit Trail: {refusal}")
-                    return {"RUNNING_MODAL"}
-                self.mouse, self.offset = mouse, np.zeros(3)
-                trail_overlay.hover = hovered
-                self._drag(context, mouse)
+                if hovered is not None:
+                    try:
+                        self._start(context, hovered, event.alt, mouse)
+                    except Refusal as refusal:
+                        self.move = self.slide = None
+                        self._header(f"Edit Trail: {refusal}")
                 return {"RUNNING_MODAL"}
             return {"PASS_THROUGH"}
-        if event.type == "MOUSEMOVE":
-            self._drag(context, mouse)
+        if event.type == "LEFTMOUSE" and event.value == "RELEASE":
+            return self._confirm(context)
+        if self.slide is not None:
+            if event.type == "MOUSEMOVE":
+                self._slide_to(mouse)
+        elif event.type == "MOUSEMOVE":
+            self._drag(mouse)
         elif event.type in _AXES and event.value == "PRESS":
             self.axis = "" if self.axis == event.type else event.type
-            self._drag(context, mouse)
-        elif event.type == "LEFTMOUSE" and event.value == "RELEASE":
-            return self._confirm(context)
+            self._drag(mouse)
         return {"RUNNING_MODAL"}
 
     def _confirm(self, context: bpy.types.Context) -> set[str]:
+        self._finish()
+        if self.slide is not None:
+            self.report({"INFO"}, f"Slid the keys of {self.slide.label} from frame {self.slide.frame:g} to "
+                        f"{self.to_frame:g}")
+            return {"FINISHED"}
         move = self.move
         try:
             change, how = trail_keys.solve(move, self.offset, context)
         except Refusal as refusal:
             self.report({"ERROR"}, f"{refusal}; nothing was changed")
-            self._finish(context)
             return {"CANCELLED"}
-        self._finish(context)
         self.report({"INFO"}, f"Moved the key of {move.label} at frame {move.frame:g} by {_vector_text(self.offset)}"
                     f" in the world: location {_vector_text(change)}" + (f" ({how})" if how else ""))
         return {"FINISHED"}

@@ -298,7 +298,11 @@ def _shaders() -> dict:
 
 
 def _batch(shader, kind: str, coords: np.ndarray, colours: np.ndarray | None = None):
+    """A GPU batch of the points (None for none: Blender refuses an empty one)."""
     from gpu_extras.batch import batch_for_shader
+
+    if not len(coords):
+        return None
 
     content = {"pos": coords}
     if colours is not None:
@@ -340,12 +344,13 @@ def draw_view() -> None:
     line.bind()
     line.uniform_float("viewportSize", viewport)
     line.uniform_float("lineWidth", 2.0)
-    batches["line"].draw(line)
+    if batches["line"] is not None:
+        batches["line"].draw(line)
     point = shaders["point"]
     point.bind()
     for name, size, colour in (("ticks", 4.0, colours["after"]), ("keys", 9.0, colours["key"]),
                                ("current", 10.0, colours["current"])):
-        if name == "ticks" and not settings.ticks:
+        if batches[name] is None or (name == "ticks" and not settings.ticks):
             continue
         gpu.state.point_size_set(size)
         point.uniform_float("color", colour)

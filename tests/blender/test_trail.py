@@ -340,3 +340,39 @@ def test_move_refuses_locked_curve_and_linked_action(scene, run, tmp_path, keyri
         child.animation_data.action_slot = linked.slots[0]
     refused(run, child, "", 90, "is linked from a library")
 
+
+
+# Sliding a trail key in time (Alt+drag in keyrig.trail_edit)
+
+
+def test_slide_moves_every_transform_key_of_the_frame_and_restores(scene, keyrig):
+    trail_keys = importlib.import_module(keyrig.__name__ + ".trail_keys")
+    armature = armature_chain("QUATERNION", connected=False)
+    before = every_key(armature)
+    slide = trail_keys.find_slide("Rig", "Hand", 90.0)
+    assert (slide.low, slide.high) == (37.0, 151.0)
+    assert sorted({fcurve.data_path for fcurve in slide.fcurves}) == [
+        'pose.bones["Hand"].location', 'pose.bones["Hand"].rotation_quaternion']
+    assert slide.slide(400.0) == 150.0
+    after = every_key(armature)
+    for channel, co in after.items():
+        old = before[channel]
+        if channel[0] in ('pose.bones["Hand"].location', 'pose.bones["Hand"].rotation_quaternion'):
+            assert np.array_equal(co[:, 0], np.where(old[:, 0] == 90.0, 150.0, old[:, 0]))
+            assert np.array_equal(co[:, 1], old[:, 1])
+        else:
+            assert np.array_equal(co, old), channel
+    slide.restore()
+    assert all(every_key(armature)[channel].tobytes() == co.tobytes() for channel, co in before.items())
+
+
+def test_slide_refusals(scene, keyrig):
+    trail_keys = importlib.import_module(keyrig.__name__ + ".trail_keys")
+    refusal = importlib.import_module(keyrig.__name__ + ".deform_operators").Refusal
+    child = parented_object("XYZ")
+    with pytest.raises(refusal, match="'Child' has no transform key at frame 91"):
+        trail_keys.find_slide("Child", "", 91.0)
+    child.keyframe_insert("location", frame=89)
+    child.keyframe_insert("location", frame=91)
+    with pytest.raises(refusal, match="has no free frame between its neighbours"):
+        trail_keys.find_slide("Child", "", 90.0)

@@ -668,6 +668,15 @@ def hand_keys() -> list[bytes]:
     return found
 
 
+def hand_key_frames() -> list[float]:
+    """The frames of the Hand's location X keys."""
+    from bl_ext.user_default.keyrig import anim_data
+
+    fcurve = next(fcurve for fcurve in anim_data.assigned_action(bpy.data.objects["Arm"])[1]
+                  if fcurve.data_path == 'pose.bones["Hand"].location')
+    return [round(key.co.x, 3) for key in fcurve.keyframe_points]
+
+
 def hand_at(frame: int) -> np.ndarray:
     """The Hand's head in world space at ``frame`` (the scene's frame left as it was)."""
     from bl_ext.user_default.keyrig import trails
@@ -690,11 +699,17 @@ def trail_point(editor: str, frame: int) -> tuple[int, int]:
     return left + round(place.x), bottom - round(place.y)
 
 
-def dragged(start: tuple[int, int], step: tuple[int, int], then: str) -> Iterator[float]:
-    """Hover a trail key point, press, drag in six steps, then "release" or press a key."""
+def dragged(start: tuple[int, int], step: tuple[int, int], then: str, alt: bool = False) -> Iterator[float]:
+    """Hover a trail key point, press (with Alt), drag in six steps, then "release" or press a key."""
     xdotool("mousemove", *start)
     yield EVENTS
+    if alt:
+        xdotool("keydown", "alt")
+        yield EVENTS
     xdotool("mousedown", 1)
+    if alt:
+        yield EVENTS
+        xdotool("keyup", "alt")
     yield EVENTS
     for count in range(1, 7):
         xdotool("mousemove", start[0] + step[0] * count, start[1] + step[1] * count)
@@ -747,8 +762,8 @@ def trail_trial(out: Path) -> Iterator[float]:
     """The Hand's motion trail is drawn (Shift+Ctrl+T hides and shows it, a shortcut Blender's own
     key map leaves free); the Trail panel's Edit Trail, then a drag of the Hand's key point at
     frame 24 moves its location keys there and nowhere else, Ctrl+Z and Ctrl+Shift+Z undo and redo
-    it; Shift+Ctrl+E, a drag and Esc leave every key as it was. Then the draw handler is timed
-    with 10 trails of 250 frames."""
+    it; Shift+Ctrl+E, a drag and Esc leave every key as it was; Alt+drag along the trail slides a
+    key to a later frame. Then the draw handler is timed with 10 trails of 250 frames."""
     editor = "VIEW_3D"
     yield from open_shot(Shot("trail-trial", editor, swinging_arm, select=select_hand), maximized=False)
     default = bpy.context.window_manager.keyconfigs.default
@@ -797,6 +812,19 @@ def trail_trial(out: Path) -> Iterator[float]:
     if hand_keys() != moved_keys:
         raise RuntimeError("Esc during a drag left the keys changed")
     print("keyrig-gui: Shift+Ctrl+E, a drag and Esc left every key byte for byte")
+    # Alt+drag from the key at 36 towards the trail's point at 42 slides the key in time.
+    target = trail_point(editor, 42)
+    start = trail_point(editor, 36)
+    xdotool("key", "shift+ctrl+e")
+    yield EVENTS
+    yield from dragged(start, ((target[0] - start[0]) // 6, (target[1] - start[1]) // 6), "release", alt=True)
+    if not (yield from settled(lambda: hand_key_frames() != [1.0, 12.0, 24.0, 36.0, 48.0])):
+        raise RuntimeError("Alt+dragging the key point at frame 36 along the trail moved no key in time")
+    slid = hand_key_frames()
+    if last_operator().bl_idname != "KEYRIG_OT_trail_edit" or slid[:3] != [1.0, 12.0, 24.0] or not 36 < slid[3] < 48:
+        raise RuntimeError(f"{last_operator().bl_idname}: Alt+drag left the Hand's keys at {slid}")
+    yield from undone_and_redone("an Alt+drag along the trail", hand_key_frames, [1.0, 12.0, 24.0, 36.0, 48.0], slid)
+    print(f"keyrig-gui: Alt+drag along the trail slid the Hand's key from frame 36 to {slid[3]:g}; undone and redone")
     # Ten trails of 250 frames, to time the draw handler.
     bpy.ops.object.mode_set(mode="OBJECT")
     rng = np.random.default_rng(2)
