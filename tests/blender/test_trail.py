@@ -98,6 +98,15 @@ def armature_chain(mode: str, seed: int = 2, connected: bool = True) -> bpy.type
     return armature
 
 
+def moving_target(prop: str, end: tuple[float, float, float]) -> bpy.types.Object:
+    """An empty "Target" whose ``prop`` is keyed from its default at frame 1 to ``end`` at 250."""
+    target = link(bpy.data.objects.new("Target", None))
+    target.keyframe_insert(prop, frame=1)
+    setattr(target, prop, end)
+    target.keyframe_insert(prop, frame=250)
+    return target
+
+
 def blender_path(obj: bpy.types.Object, bone: str = "") -> np.ndarray:
     """Blender's own world positions at FRAMES: matrix_world's origin, or the pose bone's head in
     world space, after frame_set."""
@@ -167,10 +176,7 @@ def test_one_key_and_unkeyed_channels(scene, trails):
 
 def test_constrained_parent_is_stepped_and_matches(scene, trails):
     child = parented_object("XYZ")
-    target = link(bpy.data.objects.new("Target", None))
-    target.keyframe_insert("location", frame=1)
-    target.location = (3.0, -2.0, 1.0)
-    target.keyframe_insert("location", frame=250)
+    target = moving_target("location", (3.0, -2.0, 1.0))
     child.parent.constraints.new("COPY_LOCATION").target = target
     got, stepped = trail_of(trails, child)
     assert stepped == "'Parent' has constraints"
@@ -179,10 +185,7 @@ def test_constrained_parent_is_stepped_and_matches(scene, trails):
 
 def test_child_of_bone_constraint_is_stepped_and_matches(scene, trails):
     armature = armature_chain("QUATERNION")
-    target = link(bpy.data.objects.new("Target", None))
-    target.keyframe_insert("rotation_euler", frame=1)
-    target.rotation_euler = (0.0, 1.0, 2.0)
-    target.keyframe_insert("rotation_euler", frame=250)
+    target = moving_target("rotation_euler", (0.0, 1.0, 2.0))
     armature.pose.bones["Upper"].constraints.new("CHILD_OF").target = target
     got, stepped = trail_of(trails, armature, "Hand")
     assert stepped == "bone 'Upper' of 'Rig' has constraints"
@@ -276,10 +279,7 @@ def test_move_bone_key_in_rotated_animated_armature(scene, run, mode, bone):
 
 def test_move_with_constrained_parent_converges(scene, run):
     armature = armature_chain("XYZ")
-    target = link(bpy.data.objects.new("Target", None))
-    target.keyframe_insert("rotation_euler", frame=1)
-    target.rotation_euler = (0.0, 1.0, 2.0)
-    target.keyframe_insert("rotation_euler", frame=250)
+    target = moving_target("rotation_euler", (0.0, 1.0, 2.0))
     armature.pose.bones["Upper"].constraints.new("CHILD_OF").target = target
     assert_moved(run, armature, "Hand", 90, solved="solved by stepping the depsgraph: bone 'Upper' of 'Rig' has constraints")
 

@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 import pytest
 
-from test_trail import armature_chain, blender_path, link, parented_object
+from test_trail import armature_chain, blender_path, moving_target, parented_object
 
 
 @pytest.fixture
@@ -65,10 +65,7 @@ def test_pose_mode_shows_the_selected_bones(scene, overlay, keyrig):
 
 def test_constrained_trail_is_stepped_by_the_timer(scene, overlay):
     child = parented_object("XYZ")
-    target = link(bpy.data.objects.new("Target", None))
-    target.keyframe_insert("location", frame=1)
-    target.location = (3.0, -2.0, 1.0)
-    target.keyframe_insert("location", frame=250)
+    target = moving_target("location", (3.0, -2.0, 1.0))
     child.parent.constraints.new("COPY_LOCATION").target = target
     select_only(child)
     show(scene, 30, 30, 120)
