@@ -283,11 +283,12 @@ def vertex_data(item: Trail, current: float, colours: dict[str, tuple], speed: b
 
 
 def _inside(positions: np.ndarray, region_3d) -> np.ndarray | None:
-    """Which rows are inside the viewport's clipping region (Alt+B), or None without one."""
+    """Which rows are inside the viewport's clipping region (Alt+B), or None without one: on the
+    side of every clip plane its normal points to (unused planes are zero)."""
     if region_3d is None or not region_3d.use_clip_planes:
         return None
     planes = np.array([tuple(plane) for plane in region_3d.clip_planes])
-    return np.all(np.nan_to_num(positions) @ planes[:, :3].T + planes[:, 3] <= 0.0, axis=1)
+    return np.all(np.nan_to_num(positions) @ planes[:, :3].T + planes[:, 3] >= 0.0, axis=1)
 
 
 def _shaders() -> dict:

@@ -825,6 +825,21 @@ def trail_trial(out: Path) -> Iterator[float]:
         raise RuntimeError(f"{last_operator().bl_idname}: Alt+drag left the Hand's keys at {slid}")
     yield from undone_and_redone("an Alt+drag along the trail", hand_key_frames, [1.0, 12.0, 24.0, 36.0, 48.0], slid)
     print(f"keyrig-gui: Alt+drag along the trail slid the Hand's key from frame 36 to {slid[3]:g}; undone and redone")
+    # Alt+B around the Hand's point at frame 24: the trail keeps what is inside the box only.
+    from bl_ext.user_default.keyrig import trail_overlay
+
+    region = region_of(editor, "WINDOW")
+    left, top, _, bottom = screen_box(region)
+    x, y = trail_point(editor, 24)
+    box = dict(xmin=x - left - 30, xmax=x - left + 30, ymin=bottom - y - 30, ymax=bottom - y + 30)
+    with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region):
+        bpy.ops.view3d.clip_border(**box)
+    kept = trail_overlay._inside(np.array([hand_at(24), hand_at(1)]), region.data)
+    with bpy.context.temp_override(window=window(), area=editor_area(editor), region=region):
+        bpy.ops.view3d.clip_border()  # Alt+B again: clipping off
+    if kept is None or kept.tolist() != [True, False]:
+        raise RuntimeError(f"clipping around the frame 24 point kept {kept} of (frame 24, frame 1)")
+    print("keyrig-gui: Alt+B around the trail's frame 24 point keeps it and clips frame 1's")
     # Ten trails of 250 frames, to time the draw handler.
     bpy.ops.object.mode_set(mode="OBJECT")
     rng = np.random.default_rng(2)
