@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import anim_data, location_paths, outcome, preset_library, progress, rotation_keys
+from . import anim_data, curve_modes, location_paths, outcome, preset_library, progress, rotation_keys
 from .core import interpolation
 from .core.interpolation import batch
 
@@ -354,6 +354,7 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
             anim_data.write_edits(edits, undo=True)
         elif paths is not None:
             location_paths.write(paths)
+            curve_modes.remember(paths.fcurves, "PATH", None)
         return result
 
     def _interpolate(self, context: bpy.types.Context, curves: anim_data.CurveSet, whole_curves: bool,
@@ -443,6 +444,9 @@ class KEYRIG_OT_interpolate(InterpolationProperties, preset_library.PresetOperat
                     anim_data.write_keys(fcurve, result.keys, before, selection=not whole_curves)
                 if every is not None:
                     _set_stepped_modifier(fcurve, every, float(before.co[before.select][0, 0]))
+            # Curves planned whole remember their mode, for tools that move a key to plan again.
+            curve_modes.remember(list(batched) + [fcurve for fcurve, result, before in singles if result is not None
+                                                  and (whole_curves or bool(before.select.all()))], self.mode, options)
         anim_data.tag_changed(curves.actions)
         results = [result for _, result, _ in singles if result is not None]
         changed = len(whole_plan.co) if batched else 0

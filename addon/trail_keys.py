@@ -12,12 +12,13 @@ writing a key the caller could not take back (``KeyMove.restore`` puts every key
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import bpy
 import numpy as np
 
-from . import anim_data, trails
+from . import anim_data, curve_modes, trails
 from .core import trail
 from .core.interpolation import KEY_SNAP
 from .deform_operators import Refusal, check_editable, object_named
@@ -39,6 +40,8 @@ class KeyMove:
     fcurves: list
     indices: list[int]
     saved: list[dict[str, np.ndarray]]
+    #: Per curve, the KeyRig mode and options it is still planned in (curve_modes), or None.
+    replans: list = dataclasses.field(default_factory=list)
     scale: float = 1.0
     #: Set by prepare(): the world position at the frame before the move, d(position)/d(location)
     #: there, and why the keys alone do not give the path ("" when they do).
@@ -60,6 +63,7 @@ class KeyMove:
                 values[2 * index + 1] += amount
                 points.foreach_set(name, values.astype(np.float32))
             fcurve.update()
+        _replanned(self.fcurves, self.replans)
         self.obj.animation_data.action.update_tag()
 
     def restore(self) -> None:
@@ -68,6 +72,14 @@ class KeyMove:
             for name in _KEY_FIELDS:
                 fcurve.keyframe_points.foreach_set(name, saved[name])
         self.obj.animation_data.action.update_tag()
+
+
+def _replanned(fcurves: list, replans: list) -> None:
+    """Each curve still planned in a KeyRig mode planned again from its keys as they are now, so
+    it stays exactly that spline (the others keep their handles, moved with their keys)."""
+    for fcurve, replan in zip(fcurves, replans):
+        if replan is not None:
+            curve_modes.replan(fcurve, *replan)
 
 
 def read_points(fcurve: bpy.types.FCurve) -> dict[str, np.ndarray]:
@@ -158,7 +170,7 @@ def find(scene: bpy.types.Scene, name: str, bone: str, frame: float) -> KeyMove:
     if missing:
         raise Refusal(f"{label} has no key at frame {frame:g} on location {', '.join(missing)}: "
                       "key all three location channels there first")
-    return KeyMove(obj, bone, frame, found, indices, saved)
+    return KeyMove(obj, bone, frame, found, indices, saved, [curve_modes.still_planned(fcurve) for fcurve in found])
 
 
 @dataclass
@@ -176,6 +188,8 @@ class KeySlide:
     low: float
     high: float
     clock: tuple[float, float] | None
+    #: Per curve, the KeyRig mode and options it is still planned in (curve_modes), or None.
+    replans: list
 
     def slide(self, frame: float) -> float:
         """The keys (and their handles, by the same time) moved to scene frame ``frame``, clamped
@@ -189,6 +203,7 @@ class KeySlide:
                 values[2 * index] += shift
                 fcurve.keyframe_points.foreach_set(name, values.astype(np.float32))
             fcurve.update()
+        _replanned(self.fcurves, self.replans)
         self.obj.animation_data.action.update_tag()
         return frame
 
@@ -232,7 +247,8 @@ def find_slide(name: str, bone: str, frame: float) -> KeySlide:
         low, high = low * keyed.clock[0] + keyed.clock[1], high * keyed.clock[0] + keyed.clock[1]
     if high - low < 2.0 + 1e-6:
         raise Refusal(f"the key of {keyed.label} at frame {frame:g} has no free frame between its neighbours")
-    return KeySlide(keyed.obj, keyed.label, frame, found, indices, saved, low, high, keyed.clock)
+    return KeySlide(keyed.obj, keyed.label, frame, found, indices, saved, low, high, keyed.clock,
+                    [curve_modes.still_planned(fcurve) for fcurve in found])
 
 
 def _evaluated(move: KeyMove, context: bpy.types.Context) -> np.ndarray:

@@ -46,7 +46,8 @@ class KEYRIG_OT_trail_move_key(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def key_under(context: bpy.types.Context, region: bpy.types.Region, mouse: tuple[int, int]) -> tuple[str, str, float] | None:
+def key_under(context: bpy.types.Context, region: bpy.types.Region,
+              mouse: tuple[int, int]) -> tuple[str, str, float] | None:
     """(object name, bone, frame) of the shown trail key point nearest the mouse within
     trail_overlay.PICK_RADIUS pixels, or None."""
     from bpy_extras.view3d_utils import location_3d_to_region_2d

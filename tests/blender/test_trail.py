@@ -376,3 +376,50 @@ def test_slide_refusals(scene, keyrig):
     child.keyframe_insert("location", frame=91)
     with pytest.raises(refusal, match="has no free frame between its neighbours"):
         trail_keys.find_slide("Child", "", 90.0)
+
+
+# A curve KeyRig interpolated stays that spline when its key moves.
+
+
+def handles_of(obj: bpy.types.Object, channel: tuple[str, int]) -> np.ndarray:
+    fcurve = next(fcurve for fcurve in every_fcurve(obj) if (fcurve.data_path, fcurve.array_index) == channel)
+    out = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+    fcurve.keyframe_points.foreach_get("handle_right", out)
+    return out.reshape(-1, 2)
+
+
+@pytest.mark.parametrize("mode", ("NATURAL", "CATMULL_ROM"))
+def test_an_interpolated_curve_is_planned_again_in_its_mode(scene, run, keyrig, mode):
+    child = parented_object("XYZ")
+    child.select_set(True)
+    bpy.context.view_layer.objects.active = child
+    assert run("interpolate", mode=mode, scope="OBJECTS", tension=0.0)[0] == {"FINISHED"}
+    assert_moved(run, child, "", 151)
+    interpolation = keyrig.core.interpolation
+    for axis in range(3):
+        fcurve = next(fcurve for fcurve in every_fcurve(child) if (fcurve.data_path, fcurve.array_index) == ("location", axis))
+        keys = keyrig.anim_data.read_keys(fcurve)
+        keys.select[:] = True
+        want = interpolation.plan(mode, keys, interpolation.Options()).keys
+        # The moved key's neighbours have new handles: the curve is the spline through the new keys.
+        assert np.allclose(keys.handle_right, want.handle_right, atol=1e-5)
+        assert np.allclose(keys.handle_left, want.handle_left, atol=1e-5)
+
+
+def test_a_curve_edited_since_keeps_its_handles(scene, run):
+    child = parented_object("XYZ")
+    child.select_set(True)
+    bpy.context.view_layer.objects.active = child
+    assert run("interpolate", mode="NATURAL", scope="OBJECTS")[0] == {"FINISHED"}
+    fcurve = next(fcurve for fcurve in every_fcurve(child) if (fcurve.data_path, fcurve.array_index) == ("location", 0))
+    point = fcurve.keyframe_points[0]
+    point.handle_left_type = point.handle_right_type = "FREE"
+    point.handle_right.y += 0.5  # a hand edit: no longer NATURAL's spline
+    before = handles_of(child, ("location", 0))
+    assert_moved(run, child, "", 151)
+    after = handles_of(child, ("location", 0))
+    untouched = np.flatnonzero(np.abs(every_key(child)["location", 0][:, 0] - 151.0) > 0.5)
+    # Not planned again: the edited handle stays, and so do the others (to Blender's own
+    # realigning of ALIGNED handles in update()).
+    assert np.array_equal(after[0], before[0])
+    assert np.allclose(after[untouched], before[untouched], rtol=1e-6, atol=1e-6)
