@@ -221,8 +221,22 @@ def _on_frame(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph | None = No
     redraw()
 
 
+def _stop_stepping() -> None:
+    if bpy.app.timers.is_registered(_step):
+        bpy.app.timers.unregister(_step)
+    _state["timer"] = False
+
+
+@bpy.app.handlers.persistent
+def _before_load(*_args) -> None:
+    # Blender frees a file's timers as it loads another; Blender 4.2 then crashes at exit unless
+    # the timer was taken off first.
+    _stop_stepping()
+
+
 @bpy.app.handlers.persistent
 def _on_load(*_args) -> None:
+    _stop_stepping()
     _cache.clear()
     _stepped.clear()
     redraw()
@@ -399,20 +413,20 @@ def register() -> None:
                          space.draw_handler_add(draw_text, (), "WINDOW", "POST_PIXEL")]
     bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph)
     bpy.app.handlers.frame_change_post.append(_on_frame)
+    bpy.app.handlers.load_pre.append(_before_load)
     bpy.app.handlers.load_post.append(_on_load)
 
 
 def unregister() -> None:
-    for handlers, function in ((bpy.app.handlers.load_post, _on_load), (bpy.app.handlers.frame_change_post, _on_frame),
+    for handlers, function in ((bpy.app.handlers.load_pre, _before_load), (bpy.app.handlers.load_post, _on_load),
+                               (bpy.app.handlers.frame_change_post, _on_frame),
                                (bpy.app.handlers.depsgraph_update_post, _on_depsgraph)):
         if function in handlers:
             handlers.remove(function)
     for handle in _state["handles"]:
         bpy.types.SpaceView3D.draw_handler_remove(handle, "WINDOW")
     _state["handles"] = []
-    if bpy.app.timers.is_registered(_step):
-        bpy.app.timers.unregister(_step)
-    _state["timer"] = False
+    _stop_stepping()
     _cache.clear()
     _batches.clear()
     _stepped.clear()
