@@ -310,6 +310,9 @@ def sample_channels(keys: Keys, offsets: npt.ArrayLike, frames: npt.ArrayLike) -
         while len(curves):
             same = (rows == rows[0]).all(axis=(1, 2))
             members, curves, rows = curves[same], curves[~same], rows[~same]
+            if len(members) == len(lengths):
+                # Every curve keyed alike (the common case): no copy of the keys or the values.
+                return evaluate_alike(keys, len(members), samples)
             chosen = (offsets[members][:, None] + np.arange(length)).ravel()
             alike = Keys(**{name: getattr(keys, name)[chosen] for name in _FIELDS})
             out[members] = evaluate_alike(alike, len(members), samples)
