@@ -190,3 +190,32 @@ def test_evaluate_alike_is_evaluate_curve_by_curve():
         evaluate_alike(laid, 5, samples)
     with pytest.raises(ValueError, match="^count must divide the 60 keys"):
         evaluate_alike(laid, 7, samples)
+
+
+@pytest.mark.parametrize("kinds", ["alike", "mixed"])
+def test_sample_channels_is_evaluate_curve_by_curve(kinds):
+    from core.interpolation import evaluate
+
+    rng = np.random.default_rng(8)
+    curves = []
+    for index in range(7):
+        count = 6 if kinds == "alike" or index % 3 else 9
+        frames = np.arange(count) * (4.0 if kinds == "alike" or index % 2 else 3.0)
+        curve = Keys.from_points(frames, rng.normal(size=count))
+        curve.interpolation[:] = 2 if kinds == "alike" or index != 4 else 1
+        curves.append(curve)
+    if kinds == "mixed":
+        curves.append(curves[0].copy())
+        curves[-1].co = curves[-1].co[:1]
+        for name in ("handle_left", "handle_right", "interpolation", "easing", "handle_left_type",
+                     "handle_right_type", "select"):
+            setattr(curves[-1], name, getattr(curves[-1], name)[:1])
+    laid = Keys(**{name: np.concatenate([getattr(curve, name) for curve in curves]) for name in
+                   ("co", "handle_left", "handle_right", "interpolation", "easing", "handle_left_type",
+                    "handle_right_type", "select")})
+    offsets = np.concatenate([[0], np.cumsum([len(curve.co) for curve in curves])])
+    samples = np.linspace(-3.0, 40.0, 300)
+    sampled = trail.sample_channels(laid, offsets, samples)
+    for row, curve in zip(sampled, curves):
+        want = np.full(len(samples), curve.co[0, 1]) if len(curve.co) == 1 else evaluate(curve, samples)
+        assert np.allclose(row, want, rtol=0, atol=1e-13)
