@@ -61,7 +61,10 @@ class Trail:
     positions: np.ndarray
     key_frames: np.ndarray
     stepped: str
-    ids: set[int]
+    #: The IDs (as_pointer) whose changes make the trail stale: its chain's objects and actions,
+    #: or None for a stepped trail, which whatever moves its constraints' targets and drivers'
+    #: sources changes (any object or action).
+    ids: set[int] | None
     pending: list[int] = field(default_factory=list)
 
 
@@ -135,7 +138,7 @@ def compute(scene: bpy.types.Scene, obj: bpy.types.Object, bone: str) -> Trail:
             return result
         except ValueError as error:
             reason = str(error)
-    result.stepped = reason
+    result.stepped, result.ids = reason, None
     known = _stepped.setdefault((obj.name, bone), {})
     for row, frame in enumerate(frames.tolist()):
         if frame in known:
@@ -192,8 +195,8 @@ def _step() -> float | None:
 
 
 def forget(ids: set[int]) -> None:
-    """Drop the trails whose chain holds any of the IDs (by ``as_pointer()``), and redraw."""
-    stale = [key for key, item in _cache.items() if item.ids & ids]
+    """Drop the trails that any of the IDs (by ``as_pointer()``) may change, and redraw."""
+    stale = [key for key, item in _cache.items() if ids and (item.ids is None or item.ids & ids)]
     for key in stale:
         del _cache[key]
         _stepped.pop(key, None)

@@ -72,16 +72,19 @@ def test_constrained_trail_is_stepped_by_the_timer(scene, overlay):
     (item,) = overlay.ensure(bpy.context)
     assert item.stepped == "'Parent' has constraints" and len(item.pending) == 61
     assert np.isnan(item.positions).all()
-    calls = 0
     while item.pending:
         overlay._step()
-        calls += 1
     assert scene.frame_current == 120
     assert np.abs(item.positions - blender_path(child)[89:150]).max() < 1e-5 * 10
     # Stepped positions are kept while the range moves: only the new frame is stepped.
     scene.frame_set(121)
     (moved,) = overlay.ensure(bpy.context)
     assert moved.pending == [60]
+    # The constraint's target moving changes the trail: it is stepped again.
+    target.location.x += 1.0
+    bpy.context.view_layer.update()
+    assert ("Child", "") not in overlay._cache
+    assert len(overlay.ensure(bpy.context)[0].pending) == 61
 
 
 def test_range_is_clamped_with_a_note(scene, overlay):
