@@ -811,23 +811,31 @@ def snap_keys(
 # --- measuring and other frames ---------------------------------------------------------------
 
 
-#: At most this many samples on one inexact segment: the deviation there is a smooth function
-#: of the frame, so the largest sample is within ~h²/8·|f″| of the true maximum, under 1e-5 of
-#: it at this spacing; more samples only cost time.
+#: At most this many samples on one inexact segment, its keys included: the deviation there is a
+#: smooth function of the frame, so the largest sample is within ~h²/8·|f″| of the true maximum,
+#: under 1e-5 of it at this spacing; more samples only cost time.
 _SEGMENT_SAMPLES = 128
-#: And at least this many, its ends included: three inside, at the quarters. The deviation
+#: And at least this many, its keys included: three inside, at the quarters. The deviation
 #: vanishes at both keys (they map exactly), so on a segment it is a bump whose largest value
-#: these three catch within ~3 % for a parabola-shaped one. (16 made a 1000-key curve whose every
-#: segment is inexact cost 16,000 evaluations, 90 % of a retime.)
+#: these three catch within ~3 % for a parabola-shaped one, before the refinement below. (16 made
+#: a 1000-key curve whose every segment is inexact cost 16,000 evaluations, 90 % of a retime.)
 _SEGMENT_SAMPLES_MIN = 5
 
 
-#: A curve whose every segment may deviate is sampled evenly, at most this many samples a segment:
-#: the deviation there is a bump vanishing at both keys, whose largest value 8 samples catch to
-#: well under 1 % (a short curve would otherwise take all of max_deviation's samples).
+#: A curve whose every segment may deviate is sampled at most this many points inside each
+#: segment (fewer where the curve would take more than max_deviation's `samples`): the deviation
+#: there is a bump vanishing at both keys.
 _EVEN_SAMPLES = 8
+#: The segments whose coarse samples come within this fraction of their curve's largest deviation
+#: are sampled again at _REFINED_SAMPLES points inside: a pin inside a segment kinks its
+#: deviation, whose peak the coarse points may straddle (by up to 3 % at 8 points, measured).
+_REFINE_WITHIN = 0.8
+_REFINED_SAMPLES = 32
 #: max_deviations evaluates this many samples at a time.
-_EVALUATION_CHUNK = 1 << 20
+_EVALUATION_CHUNK = 1 << 18
+#: A key of `after` within this many frames of where the map takes its old frame comes from that
+#: frame: f⁻¹ moves it by this over f′, far under interpolation.KEY_SNAP.
+_MAPPED_EXACTLY = 1e-9
 
 
 def max_deviation(
@@ -836,14 +844,16 @@ def max_deviation(
     time_map: TimeMap,
     samples: int = 2000,
 ) -> float:
-    """max |after(t′) − before(f⁻¹(t′))| over `samples` evenly spaced new frames t′ from the first
-    to the last key of `after` (at most _EVEN_SAMPLES a segment; spread over the segments the
-    retime cannot reproduce exactly, at most _SEGMENT_SAMPLES on each, when the map says which
-    those are), plus its key frames, both
-    curves evaluated by interpolation.evaluate. A lone key (or none) is the whole curve: the
-    result is its value's change, 0 for a retime. Samples within interpolation.KEY_SNAP of a key
-    of either curve (in new frames) are skipped: there Blender shows the key's own value, an
-    artifact of its evaluator rather than of the retime. Float rounding (~1e-12 of the value
+    """max |after(f(t)) − before(t)|, as Blender evaluates both curves (interpolation.evaluate),
+    over about `samples` points t of `before`, plus the key frames t′ of `after` (against
+    before(f⁻¹(t′))). The points lie evenly inside each segment, in its Bézier parameter (in its
+    frames if it is not Bézier): at most _EVEN_SAMPLES in each when every segment may deviate;
+    otherwise spread over the segments the retime cannot reproduce exactly (the map says which),
+    at most _SEGMENT_SAMPLES on each; then the segments that come close to the largest are
+    sampled again, finely. A lone key (or none) is the whole curve: the result is its value's
+    change, 0 for a retime. Points within interpolation.KEY_SNAP of a key of either curve (in new
+    frames) are skipped: there Blender shows the key's own value, an artifact of its evaluator
+    rather than of the retime. Float rounding (~1e-12 of the value
     range) for affine and frame-rate maps; for pin maps and speed ramps with boundaries between
     keys, the real cost of keeping cubic keys, for the operator to report. samples is an
     int >= 2; `before` and `after` have as many keys (ValueError naming `after` otherwise)."""
@@ -894,8 +904,11 @@ def max_deviations(
     """max_deviation and unmeasured_segments of many curves at once: ``before`` and ``after`` hold
     the curves laid end to end (curve c at rows ``offsets[c]:offsets[c + 1]``, as many keys in
     both), curve c retimed by ``time_maps[c]``. Returns (deviation per curve, unmeasured segments
-    per curve). Every curve's samples are chosen as max_deviation chooses them, and all of them are
-    evaluated in one evaluate_many call per side. ValueError naming the bad argument."""
+    per curve). Every curve's samples are chosen as max_deviation chooses them. A sample needs no
+    solve on `before` (its frame follows from its parameter) and, on `after`, one from the same
+    parameter, on the segment between the same two keys where the sample's new frame lies there;
+    Bézier segments are evaluated as grids of segments by samples, their polynomials worked out
+    once a segment. ValueError naming the bad argument."""
     if isinstance(samples, bool) or not isinstance(samples, Integral) or samples < 2:
         raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
     offsets = _offsets(offsets)
@@ -938,55 +951,176 @@ def max_deviations(
     inexact_count = np.bincount(curve_of_segment[inexact], minlength=curves)
     every = (inexact_count == lengths - 1) & (lengths >= 2)
     new_frames = after.co[:, 0]
-    grids, grid_curves = [], []
-    # Every segment inexact: samples evenly over the whole curve, at most _EVEN_SAMPLES a segment.
-    whole = np.flatnonzero(every)
-    even = np.minimum(int(samples), np.maximum(2, _EVEN_SAMPLES * (lengths[whole] - 1)))
-    for count in np.unique(even).tolist():
-        chosen = whole[even == count]
-        grids.append(np.linspace(new_frames[offsets[chosen]], new_frames[offsets[chosen + 1] - 1], count,
-                                 axis=-1).ravel())
-        grid_curves.append(np.repeat(chosen, count))
-    # Otherwise spread over the inexact segments, the others checked at their keys only.
-    spread = np.flatnonzero(inexact & ~every[curve_of_segment])
-    per_segment = np.minimum(_SEGMENT_SAMPLES, np.maximum(
-        _SEGMENT_SAMPLES_MIN, int(samples) // np.maximum(1, inexact_count)))[curve_of_segment[spread]]
-    for count in np.unique(per_segment).tolist():
-        chosen = spread[per_segment == count]
-        grids.append(np.linspace(mapped[chosen], mapped[chosen + 1], count, axis=-1).ravel())
-        grid_curves.append(np.repeat(curve_of_segment[chosen], count))
-    grid = np.concatenate(grids) if grids else np.zeros(0)
-    grid_curve = np.concatenate(grid_curves) if grid_curves else np.zeros(0, dtype=np.int64)
-    # Skip samples within KEY_SNAP of a key of either curve (in new frames).
-    sampled = lengths >= 2
-    landmark_frames = np.concatenate([new_frames, mapped])
-    landmark_curves = np.concatenate([curve_of_key, curve_of_key])
-    order = np.lexsort((landmark_frames, landmark_curves))
-    landmarks, landmark_of = landmark_frames[order], landmark_curves[order]
-    bounds = np.concatenate([[0], np.cumsum(2 * lengths)])
-    low, high = landmarks[bounds[:-1].clip(max=len(landmarks) - 1)], landmarks[(bounds[1:] - 1).clip(min=0)]
-    scale = interpolation.evaluation.curve_ranks(landmarks, landmark_of, low[landmark_of], high[landmark_of])
-    ranked = interpolation.evaluation.curve_ranks(grid, grid_curve, low[grid_curve], high[grid_curve])
-    index = np.clip(np.searchsorted(scale, ranked), bounds[grid_curve] + 1, bounds[grid_curve + 1] - 1)
-    nearest = np.minimum(np.abs(grid - landmarks[index - 1]), np.abs(landmarks[index] - grid))
-    keep = nearest >= interpolation.KEY_SNAP
-    key_rows = np.flatnonzero(sampled[curve_of_key])
-    frames = np.concatenate([grid[keep], new_frames[key_rows]])
-    frame_curve = np.concatenate([grid_curve[keep], curve_of_key[key_rows]])
-    old = np.empty(len(frames))
-    for time_map, members in groups.values():
-        of_map = members[frame_curve]
-        old[of_map] = time_map.inverse(frames[of_map])
-    # In chunks: a whole shot's samples at once would make every temporary array far larger than
-    # the processor's caches (and slower per sample).
-    for start in range(0, len(frames), _EVALUATION_CHUNK):
-        chunk = slice(start, start + _EVALUATION_CHUNK)
-        difference = np.abs(
-            interpolation.evaluate_many(sides[1], offsets, frames[chunk], frame_curve[chunk])
-            - interpolation.evaluate_many(sides[0], offsets, old[chunk], frame_curve[chunk])
-        )
-        np.maximum.at(deviation, frame_curve[chunk], difference)
+    # Samples: on each segment of `before` to measure, parameters evenly inside it (its keys are
+    # checked below). Every segment inexact: _EVEN_SAMPLES a segment, fewer where the curve would
+    # take more than `samples`; otherwise spread over the inexact segments, the others checked at
+    # their keys only.
+    whole = every[curve_of_segment] & segment
+    spread = inexact & ~whole
+    inside = np.zeros(len(segment), dtype=np.int64)
+    inside[whole] = np.maximum(1, np.minimum(_EVEN_SAMPLES, int(samples) // np.maximum(1, lengths - 1)))[
+        curve_of_segment[whole]]
+    inside[spread] = np.minimum(_SEGMENT_SAMPLES, np.maximum(
+        _SEGMENT_SAMPLES_MIN, int(samples) // np.maximum(1, inexact_count)))[curve_of_segment[spread]] - 2
+    # Each segment's largest sampled deviation; then the segments that may hold their curve's
+    # largest are sampled again, finely (a pin inside a segment puts a kink in its deviation,
+    # which the coarse points may straddle).
+    segment_max = np.zeros(len(segment))
+    _measure_segments(sides, offsets, mapped, groups, inside, curve_of_segment, segment_max)
+    np.maximum.at(deviation, curve_of_segment, segment_max)
+    close = (inside > 0) & (inside < _REFINED_SAMPLES) \
+        & (segment_max >= _REFINE_WITHIN * deviation[curve_of_segment]) & (segment_max > 0)
+    _measure_segments(sides, offsets, mapped, groups, np.where(close, _REFINED_SAMPLES, 0),
+                      curve_of_segment, segment_max)
+    np.maximum.at(deviation, curve_of_segment, segment_max)
+    # The keys: after's own values there, beside before's at the old frames they come from.
+    key_rows = np.flatnonzero((lengths >= 2)[curve_of_key])
+    frames = new_frames[key_rows]
+    # A key the retime put where the map takes its old frame comes from that frame exactly, where
+    # before has its key's own value; any other (a snapped key, another curve) is evaluated.
+    from_key = np.abs(frames - mapped[key_rows]) <= _MAPPED_EXACTLY
+    old_values = before.co[key_rows, 1].copy()
+    elsewhere = np.flatnonzero(~from_key)
+    if len(elsewhere):
+        rows, curve = key_rows[elsewhere], curve_of_key[key_rows[elsewhere]]
+        old = np.empty(len(rows))
+        for time_map, members in groups.values():
+            of_map = members[curve]
+            old[of_map] = time_map.inverse(frames[elsewhere][of_map])
+        old_values[elsewhere] = interpolation.evaluate_many(sides[0], offsets, old, curve)
+    np.maximum.at(deviation, curve_of_key[key_rows], np.abs(after.co[key_rows, 1] - old_values))
     return deviation, unmeasured
+
+
+def _measure_segments(
+    sides: Sequence[interpolation.Keys],
+    offsets: np.ndarray,
+    mapped: np.ndarray,
+    groups: dict,
+    inside: np.ndarray,
+    curve_of_segment: np.ndarray,
+    segment_max: np.ndarray,
+) -> None:
+    """Raise ``segment_max`` to the deviation at ``inside[k]`` evenly spaced points inside each
+    segment k (none where 0): Bézier segments (on both sides) as grids of segments by points, in
+    chunks of about _EVALUATION_CHUNK points; any other segment point by point."""
+    before, after = sides
+    bezier = (before.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER) \
+        & (after.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER)
+    for count in np.unique(inside[bezier & (inside > 0)]).tolist():
+        chosen = np.flatnonzero(bezier & (inside == count))
+        rows = max(1, _EVALUATION_CHUNK // count)
+        for first in range(0, len(chosen), rows):
+            _measure_grid(sides, offsets, mapped, groups, chosen[first:first + rows], curve_of_segment, count,
+                          segment_max)
+    chosen = np.flatnonzero(~bezier & (inside > 0))
+    counts = inside[chosen]
+    sample_segment = np.repeat(chosen, counts)
+    first_sample = np.cumsum(counts) - counts
+    parameter = (np.arange(len(sample_segment)) - np.repeat(first_sample, counts) + 1.0) / np.repeat(counts + 1.0, counts)
+    for start in range(0, len(sample_segment), _EVALUATION_CHUNK):
+        chunk = slice(start, start + _EVALUATION_CHUNK)
+        _measure_samples(sides, offsets, mapped, groups, sample_segment[chunk], curve_of_segment,
+                         parameter[chunk], segment_max)
+
+
+def _measure_grid(
+    sides: Sequence[interpolation.Keys],
+    offsets: np.ndarray,
+    mapped: np.ndarray,
+    groups: dict,
+    segment: np.ndarray,
+    curve_of_segment: np.ndarray,
+    count: int,
+    segment_max: np.ndarray,
+) -> None:
+    """_measure_samples on Bézier segments ``segment`` (Bézier on both sides), ``count`` points
+    each, at the parameters j/(count + 1), as a grid (segments × points): each segment's
+    polynomials are worked out once, not once a point."""
+    before, after = sides
+    parameter = np.arange(1.0, count + 1.0) / (count + 1.0)
+    old_x, old_y, new_x, new_y = (tuple(column[:, None] for column in polynomial)
+                                  for side in sides
+                                  for polynomial in interpolation.evaluation.bezier_polynomials(side, segment))
+    old_frames = interpolation.evaluation.horner(old_x, parameter)
+    old_values = interpolation.evaluation.horner(old_y, parameter)
+    curve = curve_of_segment[segment]
+    frames = np.empty(old_frames.shape)
+    for time_map, members in groups.values():
+        of_map = members[curve]
+        frames[of_map] = time_map(old_frames[of_map].ravel()).reshape(-1, count)
+    snap = interpolation.KEY_SNAP
+    start, stop = after.co[segment, 0][:, None], after.co[segment + 1, 0][:, None]
+    keep = np.minimum(np.abs(frames - mapped[segment][:, None]), np.abs(mapped[segment + 1][:, None] - frames)) >= snap
+    same = keep & (frames - start >= snap) & (stop - frames >= snap)
+    solved = interpolation.evaluation.solve_power(*new_x, frames, parameter)
+    difference = np.where(same, np.abs(interpolation.evaluation.horner(new_y, solved) - old_values), 0.0)
+    np.maximum.at(segment_max, segment, difference.max(axis=1))
+    # A point whose new frame lies outside the segment of after with the same keys (a snapped key,
+    # another curve): found among all of its curve's keys.
+    other = keep & ~same
+    if other.any():
+        rows, columns = np.nonzero(other)
+        points = frames[rows, columns]
+        nearest = _nearest_key_distance(after, offsets, points, curve[rows])
+        far = nearest >= snap
+        values = interpolation.evaluate_many(after, offsets, points[far], curve[rows][far])
+        np.maximum.at(segment_max, segment[rows][far], np.abs(values - old_values[rows, columns][far]))
+
+
+def _measure_samples(
+    sides: Sequence[interpolation.Keys],
+    offsets: np.ndarray,
+    mapped: np.ndarray,
+    groups: dict,
+    segment: np.ndarray,
+    curve_of_segment: np.ndarray,
+    parameter: np.ndarray,
+    segment_max: np.ndarray,
+) -> None:
+    """Raise ``segment_max`` (per segment) to |after(f(t)) − before(t)| at the points of `before`'s
+    segments ``segment`` at ``parameter``: t and before(t) follow from the parameter with no
+    solve, f(t) by the curve's map, and after is solved there from the same parameter, on the
+    segment with the same keys, where f(t) lies. A point within interpolation.KEY_SNAP of a key of
+    either curve (in new frames) is skipped: there Blender shows the key's own value, an artifact
+    of its evaluator rather than of the retime."""
+    before, after = sides
+    curve = curve_of_segment[segment]
+    old_frames, old_values = interpolation.evaluation.segment_points(before, segment, parameter)
+    frames = np.empty(len(old_frames))
+    for time_map, members in groups.values():
+        of_map = members[curve]
+        frames[of_map] = time_map(old_frames[of_map])
+    new_keys = after.co[:, 0]
+    start, stop = new_keys[segment], new_keys[segment + 1]
+    snap = interpolation.KEY_SNAP
+    keep = np.minimum(np.abs(frames - mapped[segment]), np.abs(mapped[segment + 1] - frames)) >= snap
+    # Most points lie inside the segment of after with the same keys; the others (a snapped key,
+    # another curve) are found among all of their curve's keys.
+    same = keep & (frames - start >= snap) & (stop - frames >= snap)
+    new_values = np.empty(len(frames))
+    new_values[same] = interpolation.evaluation.segment_values(after, frames[same], segment[same], parameter[same])
+    other = np.flatnonzero(keep & ~same)
+    if len(other):
+        nearest = _nearest_key_distance(after, offsets, frames[other], curve[other])
+        keep[other] = nearest >= snap
+        other = other[nearest >= snap]
+        new_values[other] = interpolation.evaluate_many(after, offsets, frames[other], curve[other])
+    np.maximum.at(segment_max, segment[keep], np.abs(new_values[keep] - old_values[keep]))
+
+
+def _nearest_key_distance(keys: interpolation.Keys, offsets: np.ndarray, frames: np.ndarray,
+                          curve: np.ndarray) -> np.ndarray:
+    """How far each of ``frames`` lies from the nearest key of its ``curve`` (keys laid end to end,
+    curve c at rows offsets[c]:offsets[c + 1], each with a key or more)."""
+    key_frames = keys.co[:, 0]
+    first, last = offsets[:-1], offsets[1:] - 1
+    curve_of_key = np.repeat(np.arange(len(first)), np.diff(offsets))
+    low, high = (key_frames[np.clip(ends, 0, max(len(key_frames) - 1, 0))] for ends in (first, last))
+    scale = interpolation.evaluation.curve_ranks(key_frames, curve_of_key, low[curve_of_key], high[curve_of_key])
+    ranked = interpolation.evaluation.curve_ranks(frames, curve, low[curve], high[curve])
+    index = np.clip(np.searchsorted(scale, ranked), first[curve] + 1, last[curve])
+    return np.minimum(np.abs(frames - key_frames[index - 1]), np.abs(key_frames[np.maximum(index, first[curve])] - frames))
 
 
 def _unevaluated(keys: interpolation.Keys) -> np.ndarray:

@@ -8,6 +8,7 @@ the curves (interpolation.evaluate) before and after. Key spacing is uneven thro
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from fractions import Fraction as F
 
@@ -916,6 +917,55 @@ def test_max_deviations_of_many_curves_is_max_deviation_of_each() -> None:
         assert deviations[index] == pytest.approx(expected, rel=1e-9, abs=1e-12), index
         assert unmeasured[index] == timing.unmeasured_segments(before, time_map), index
     assert unmeasured[4] == 1 and deviations.max() > 1e-4  # the comparison has something to compare
+
+
+def _brute_deviation(before, after, time_map) -> float:
+    """max |after(t′) − before(f⁻¹(t′))| on a dense grid of new frames, away from every key of
+    either curve (where Blender shows a key's own value), and at after's own keys."""
+    mapped = time_map(before.co[:, 0])
+    dense = np.linspace(min(after.co[0, 0], mapped[0]), max(after.co[-1, 0], mapped[-1]), 40_001)
+    landmarks = np.concatenate([after.co[:, 0], mapped])
+    dense = dense[np.min(np.abs(dense[:, None] - landmarks[None, :]), axis=1) > 1e-3]
+    frames = np.concatenate([dense, after.co[:, 0]])
+    return float(np.max(np.abs(interpolation.evaluate(after, frames)
+                               - interpolation.evaluate(before, time_map.inverse(frames)))))
+
+
+def test_max_deviations_finds_the_largest_deviation_a_dense_check_finds() -> None:
+    # Curves whose handles sit off the thirds (so pins bend every segment), with linear, sine and
+    # constant segments among them; retimed as they are, snapped to whole frames, or compared
+    # with another curve altogether; on two clocks. The measurement samples a few points a
+    # segment: it must catch nearly all of what 40,000 samples find, and never report more.
+    rng = np.random.default_rng(11)
+    pins = timing.PinMap([(0.0, 0.0), (13.3, 20.0), (41.0, 47.0)], ease=0.3)
+    local = timing.LocalTimeMap(pins, 0.5, 3.0)
+    befores, afters, maps = [], [], []
+    for index, count in enumerate([40, 9, 25, 60, 3, 17]):
+        frames = 1.0 + np.cumsum(rng.uniform(0.5, 2.5, count))
+        keys = catmull_rom(frames, rng.normal(0.0, 2.0, count))
+        spans = np.diff(frames)
+        keys.handle_right[:-1, 0] = frames[:-1] + rng.uniform(0.15, 0.5, count - 1) * spans
+        keys.handle_left[1:, 0] = frames[1:] - rng.uniform(0.15, 0.5, count - 1) * spans
+        if index == 0:
+            keys.interpolation[[4, 11, 20]] = [interpolation.INTERPOLATION_LINEAR,
+                                               interpolation.INTERPOLATION_SINE,
+                                               interpolation.INTERPOLATION_CONSTANT]
+        time_map = local if index == 3 else pins
+        after = timing.retime_keys(keys, time_map)
+        if index in (1, 3):
+            after = timing.snap_keys(after, "SNAP", "KEEP_SUBFRAME").keys
+        if index == 5:
+            after = dataclasses.replace(after, co=after.co + [0.0, 0.25],
+                                        handle_left=after.handle_left + [0.0, 0.25], handle_right=after.handle_right - [0.0, 0.1])
+        befores.append(keys)
+        afters.append(after)
+        maps.append(time_map)
+    offsets = np.concatenate([[0], np.cumsum([len(keys.co) for keys in befores])])
+    deviations, _ = timing.max_deviations(laid_out(befores), laid_out(afters), offsets, maps)
+    for index, (before, after, time_map) in enumerate(zip(befores, afters, maps)):
+        brute = _brute_deviation(before, after, time_map)
+        assert 0.99 * brute <= deviations[index] <= 1.001 * brute + 1e-12, (index, deviations[index], brute)
+    assert deviations.min() > 1e-4  # every curve deviates: the comparison has something to compare
 
 
 def test_max_deviations_refuses_bad_arguments_naming_them() -> None:

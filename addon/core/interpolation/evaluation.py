@@ -68,20 +68,33 @@ def _bernstein(
 
 
 def _solve_parameter(
-    x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, frames: np.ndarray
+    x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, frames: np.ndarray,
+    guess: np.ndarray | None = None,
 ) -> np.ndarray:
     """u in [0, 1] with x(u) = frame, x the monotone cubic Bézier (x0, x1, x2, x3): Newton's
-    method from the linear guess, safeguarded by bisection (a step that leaves the bracket
-    [low, high] known to hold the root bisects it instead), until every step is below
-    _PARAMETER_TOLERANCE. Quadratic convergence takes ~5 steps where bisection takes 42."""
+    method from ``guess`` (the linear guess when None), safeguarded by bisection (a step that
+    leaves the bracket [low, high] known to hold the root bisects it instead), until every step is
+    below _PARAMETER_TOLERANCE. Quadratic convergence takes ~5 steps where bisection takes 42."""
     cubic = x3 - x0 + 3.0 * (x1 - x2)
     square = 3.0 * (x0 - 2.0 * x1 + x2)
     linear = 3.0 * (x1 - x0)
-    span = x3 - x0
-    u = np.clip((frames - x0) / np.where(span > 0, span, 1.0), 0.0, 1.0)
+    if guess is None:
+        span = x3 - x0
+        guess = (frames - x0) / np.where(span > 0, span, 1.0)
+    return solve_power(cubic, square, linear, x0, frames, guess)
+
+
+def solve_power(
+    cubic: np.ndarray, square: np.ndarray, linear: np.ndarray, constant: np.ndarray,
+    frames: np.ndarray, guess: np.ndarray,
+) -> np.ndarray:
+    """_solve_parameter on x(u) = ((cubic·u + square)·u + linear)·u + constant, monotone on
+    [0, 1], from ``guess``; every argument broadcasts against ``frames``."""
+    frames = np.asarray(frames, dtype=float)
+    u = np.clip(np.broadcast_to(guess, frames.shape), 0.0, 1.0)
     low, high = np.zeros(frames.shape), np.ones(frames.shape)
     for _ in range(_SOLVE_STEPS):
-        value = ((cubic * u + square) * u + linear) * u + (x0 - frames)
+        value = ((cubic * u + square) * u + linear) * u + (constant - frames)
         below = value < 0
         low = np.where(below, u, low)
         high = np.where(below, high, u)
@@ -97,25 +110,51 @@ def _solve_parameter(
     return u
 
 
+def _corrected_handles(
+    start: np.ndarray, leaving: np.ndarray, arriving: np.ndarray, stop: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Blender's BKE_fcurve_correct_bezpart on segments (start, leaving, arriving, stop), each
+    (m, 2): handles whose x-lengths add up to more than the segment are scaled down together so
+    x(u) stays monotone. Returns the inner handles (leaving, arriving) as Blender evaluates them."""
+    span = stop[:, 0] - start[:, 0]
+    out_length = np.abs(start[:, 0] - leaving[:, 0])
+    in_length = np.abs(stop[:, 0] - arriving[:, 0])
+    total = out_length + in_length
+    factor = np.where(total > span, span / np.where(total > 0, total, 1.0), 1.0)[:, None]
+    return start + factor * (leaving - start), stop + factor * (arriving - stop)
+
+
+def bezier_polynomials(keys: Keys, segment: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """The Bézier segments ``segment`` (m,: the key starting each; handles corrected as Blender
+    corrects them) as power polynomials in their parameter u: (cubic, square, linear, constant),
+    each (m,), of x(u) and of y(u)."""
+    start, stop = keys.co[segment], keys.co[segment + 1]
+    leaving, arriving = _corrected_handles(start, keys.handle_right[segment], keys.handle_left[segment + 1], stop)
+    cubic = stop - start + 3.0 * (leaving - arriving)
+    square = 3.0 * (start - 2.0 * leaving + arriving)
+    linear = 3.0 * (leaving - start)
+    return tuple((cubic[:, axis], square[:, axis], linear[:, axis], start[:, axis]) for axis in (0, 1))
+
+
+def horner(polynomial: tuple[np.ndarray, ...], parameter: np.ndarray) -> np.ndarray:
+    """Power polynomials (cubic, square, linear, constant) at ``parameter``, broadcast together."""
+    cubic, square, linear, constant = polynomial
+    return ((cubic * parameter + square) * parameter + linear) * parameter + constant
+
+
 def _bezier_values(
     start: np.ndarray,
     leaving: np.ndarray,
     arriving: np.ndarray,
     stop: np.ndarray,
     frames: np.ndarray,
+    guess: np.ndarray | None = None,
 ) -> np.ndarray:
     """Values of 2-D cubic Bézier segments (start, leaving, arriving, stop), each (m, 2), at frames
-    (m,): solve x(u) = frame (x is monotone when handles don't overlap), then y(u)."""
-    # Blender's BKE_fcurve_correct_bezpart: handles whose x-lengths add up to more than the segment
-    # are scaled down together so x(u) stays monotone.
-    span = stop[:, 0] - start[:, 0]
-    out_length = np.abs(start[:, 0] - leaving[:, 0])
-    in_length = np.abs(stop[:, 0] - arriving[:, 0])
-    total = out_length + in_length
-    factor = np.where(total > span, span / np.where(total > 0, total, 1.0), 1.0)[:, None]
-    leaving = start + factor * (leaving - start)
-    arriving = stop + factor * (arriving - stop)
-    u = _solve_parameter(start[:, 0], leaving[:, 0], arriving[:, 0], stop[:, 0], frames)
+    (m,): solve x(u) = frame (x is monotone when handles don't overlap; from ``guess`` if given),
+    then y(u)."""
+    leaving, arriving = _corrected_handles(start, leaving, arriving, stop)
+    u = _solve_parameter(start[:, 0], leaving[:, 0], arriving[:, 0], stop[:, 0], frames, guess)
     return _bernstein(start[:, 1], leaving[:, 1], arriving[:, 1], stop[:, 1], u)
 
 
@@ -163,6 +202,49 @@ def evaluate(keys: Keys, frames: np.ndarray) -> np.ndarray:
     return result.reshape(samples.shape)
 
 
+def segment_values(
+    keys: Keys, frames: np.ndarray, segment: np.ndarray, guess: np.ndarray | None = None
+) -> np.ndarray:
+    """The values at ``frames`` (m,) of the key segments ``segment`` (m,: the key starting each),
+    by each segment's interpolation as evaluate() computes it inside a segment (no snapping to
+    keys, no extrapolation: the caller knows each frame's segment). ``guess`` (m,), if given,
+    starts each Bézier segment's solve for its parameter."""
+    key_frames, numbers = keys.co[:, 0], keys.co[:, 1]
+    begin, end = numbers[segment], numbers[segment + 1]
+    start = key_frames[segment]
+    x = np.clip((frames - start) / (key_frames[segment + 1] - start), 0.0, 1.0)
+    mode = keys.interpolation[segment]
+    result = np.where(mode == INTERPOLATION_LINEAR, begin + (end - begin) * x, begin)
+    sine = mode == INTERPOLATION_SINE
+    change = end - begin
+    result[sine] = _sine_values(begin[sine], change[sine], x[sine], keys.easing[segment[sine]])
+    bezier = np.flatnonzero(mode == INTERPOLATION_BEZIER)
+    k = segment[bezier]
+    result[bezier] = _bezier_values(
+        keys.co[k], keys.handle_right[k], keys.handle_left[k + 1], keys.co[k + 1], frames[bezier],
+        None if guess is None else guess[bezier],
+    )
+    return result
+
+
+def segment_points(keys: Keys, segment: np.ndarray, parameter: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points (frames, values), each (m,), of the key segments ``segment`` (m,) at ``parameter``
+    (m,) in [0, 1]: a Bézier segment's point at its Bézier parameter (handles corrected as
+    Blender corrects them), any other segment's at that fraction of its duration, valued as
+    segment_values values it. No solve: the frame follows from the parameter."""
+    start, stop = keys.co[segment], keys.co[segment + 1]
+    frames = start[:, 0] + parameter * (stop[:, 0] - start[:, 0])
+    bezier = np.flatnonzero(keys.interpolation[segment] == INTERPOLATION_BEZIER)
+    others = np.flatnonzero(keys.interpolation[segment] != INTERPOLATION_BEZIER)
+    values = np.empty(len(frames))
+    values[others] = segment_values(keys, frames[others], segment[others])
+    k, u = segment[bezier], parameter[bezier]
+    leaving, arriving = _corrected_handles(start[bezier], keys.handle_right[k], keys.handle_left[k + 1], stop[bezier])
+    frames[bezier] = _bernstein(start[bezier, 0], leaving[:, 0], arriving[:, 0], stop[bezier, 0], u)
+    values[bezier] = _bernstein(start[bezier, 1], leaving[:, 1], arriving[:, 1], stop[bezier, 1], u)
+    return frames, values
+
+
 def _evaluate_at(
     keys: Keys,
     flat: np.ndarray,
@@ -175,19 +257,7 @@ def _evaluate_at(
     starts it, within its curve), its ``position`` (searchsorted, side left, among the keys) and
     its curve's ``first`` and ``last`` key indices: one curve, or many laid end to end."""
     key_frames, numbers = keys.co[:, 0], keys.co[:, 1]
-    begin, end = numbers[segment], numbers[segment + 1]
-    start = key_frames[segment]
-    x = np.clip((flat - start) / (key_frames[segment + 1] - start), 0.0, 1.0)
-    mode = keys.interpolation[segment]
-    result = np.where(mode == INTERPOLATION_LINEAR, begin + (end - begin) * x, begin)
-    sine = mode == INTERPOLATION_SINE
-    change = end - begin
-    result[sine] = _sine_values(begin[sine], change[sine], x[sine], keys.easing[segment[sine]])
-    bezier = np.flatnonzero(mode == INTERPOLATION_BEZIER)
-    k = segment[bezier]
-    result[bezier] = _bezier_values(
-        keys.co[k], keys.handle_right[k], keys.handle_left[k + 1], keys.co[k + 1], flat[bezier]
-    )
+    result = segment_values(keys, flat, segment)
     result = np.where(flat <= key_frames[first], numbers[first], result)
     result = np.where(flat >= key_frames[last], numbers[last], result)
     after = np.clip(position, np.add(first, 1), last)
