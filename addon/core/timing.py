@@ -824,12 +824,13 @@ _SEGMENT_SAMPLES_MIN = 5
 
 #: A curve whose every segment may deviate is sampled at most this many points inside each
 #: segment (fewer where the curve would take more than max_deviation's `samples`): the deviation
-#: there is a bump vanishing at both keys.
-_EVEN_SAMPLES = 8
+#: there is a bump vanishing at both keys, found coarsely, then refined below.
+_EVEN_SAMPLES = 4
 #: The segments whose coarse samples come within this fraction of their curve's largest deviation
 #: are sampled again at _REFINED_SAMPLES points inside: a pin inside a segment kinks its
-#: deviation, whose peak the coarse points may straddle (by up to 3 % at 8 points, measured).
-_REFINE_WITHIN = 0.8
+#: deviation, whose peak coarse points may straddle (8 points came 3 % short on the dense-check
+#: test's curves; the refined ones within 0.2 %).
+_REFINE_WITHIN = 0.7
 _REFINED_SAMPLES = 32
 #: max_deviations evaluates this many samples at a time.
 _EVALUATION_CHUNK = 1 << 18
@@ -1053,7 +1054,7 @@ def _measure_grid(
     start, stop = after.co[segment, 0][:, None], after.co[segment + 1, 0][:, None]
     keep = np.minimum(np.abs(frames - mapped[segment][:, None]), np.abs(mapped[segment + 1][:, None] - frames)) >= snap
     same = keep & (frames - start >= snap) & (stop - frames >= snap)
-    solved = interpolation.evaluation.solve_power(*new_x, frames, parameter)
+    solved = interpolation.evaluation.solve_near(*new_x, frames, parameter)
     difference = np.where(same, np.abs(interpolation.evaluation.horner(new_y, solved) - old_values), 0.0)
     np.maximum.at(segment_max, segment, difference.max(axis=1))
     # A point whose new frame lies outside the segment of after with the same keys (a snapped key,

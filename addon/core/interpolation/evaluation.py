@@ -110,6 +110,35 @@ def solve_power(
     return u
 
 
+#: solve_near's plain Newton steps, and the step below which a point counts as settled.
+_NEAR_STEPS = 3
+_NEAR_SETTLED = 1e-10
+
+
+def solve_near(
+    cubic: np.ndarray, square: np.ndarray, linear: np.ndarray, constant: np.ndarray,
+    frames: np.ndarray, guess: np.ndarray,
+) -> np.ndarray:
+    """solve_power from a ``guess`` already close to each root (within ~1e-2): _NEAR_STEPS plain
+    Newton steps, converging quadratically, then solve_power for any point whose last step still
+    moved it by more than _NEAR_SETTLED, or that left [0, 1] or met a flat slope. For measuring,
+    not for writing keys: the result is within ~_NEAR_SETTLED of the root, not ~1e-13."""
+    frames = np.asarray(frames, dtype=float)
+    u = np.array(np.broadcast_to(guess, frames.shape), dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(_NEAR_STEPS):
+            slope = (3.0 * cubic * u + 2.0 * square) * u + linear
+            step = (((cubic * u + square) * u + linear) * u + (constant - frames)) / slope
+            u -= step
+    unsettled = ~(np.abs(step) <= _NEAR_SETTLED) | (slope <= 0) | (u < 0.0) | (u > 1.0)
+    if unsettled.any():
+        rows = np.nonzero(unsettled)
+        shape = frames.shape
+        u[rows] = solve_power(*(np.broadcast_to(column, shape)[rows] for column in (cubic, square, linear, constant)),
+                              frames[rows], np.broadcast_to(guess, shape)[rows])
+    return u
+
+
 def _corrected_handles(
     start: np.ndarray, leaving: np.ndarray, arriving: np.ndarray, stop: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
