@@ -195,10 +195,14 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
             work.modified_curves += bool(writes)
             work.legacy_noise += whole_curves and any(map(retime_modifiers.legacy_noise, fcurve.modifiers))
             work.curves.append((fcurve, before, snapped.keys))
-        for before, after, offsets, maps in measured:
+        if measured:
             # Against the exact composition v(f⁻¹(t)), which only holds for whole curves: every
-            # curve's samples in one evaluation.
-            deviations, unmeasured = timing.max_deviations(before, after, offsets, maps)
+            # curve measured in one call, those retimed together and those one by one.
+            befores, afters, offsets, maps = zip(*measured)
+            starts = np.cumsum([0] + [len(keys.co) for keys in befores[:-1]])
+            laid_out = np.concatenate([[0]] + [start + part[1:] for start, part in zip(starts, offsets)])
+            deviations, unmeasured = timing.max_deviations(_end_to_end(befores), _end_to_end(afters), laid_out,
+                                                           [time_map for part in maps for time_map in part])
             work.deviation = max(work.deviation, float(deviations.max(initial=0.0)))
             work.unmeasured += int(unmeasured.sum())
         return work
@@ -316,6 +320,12 @@ class _RetimeOperator(RetimeProperties, preset_library.PresetOperator):
         if work.kept_subframe:
             message += f"; {work.kept_subframe} colliding keys kept on sub-frames"
         return message + (f"; {skipped}" if skipped else "")
+
+
+def _end_to_end(parts: tuple[Keys, ...]) -> Keys:
+    """Keys of several curves (each already one or more laid end to end) laid end to end."""
+    return Keys(**{field.name: np.concatenate([getattr(keys, field.name) for keys in parts])
+                   for field in dataclasses.fields(Keys)})
 
 
 def _snap(keys: Keys, snap: str, collisions: str, moving: np.ndarray, clock) -> timing.SnapResult:

@@ -104,6 +104,24 @@ def test_pins_report_the_deviation_the_core_computes(keyrig, scene, run) -> None
     assert reported > 1e-3  # a pin map really bends the motion: this is no rounding noise
 
 
+@pytest.mark.parametrize("subframes", ["KEEP", "SNAP"])
+def test_curves_retimed_together_and_one_by_one_report_the_worst_deviation(keyrig, scene, run, subframes) -> None:
+    # A curve with a modifier is retimed on its own, the others together (all on their own when
+    # snapping): the report is still the worst curve's, each against the exact composition.
+    ball = _spline_ball(keyrig)
+    curves_of(keyrig, ball)[("location", 0)].modifiers.new("GENERATOR")
+    before = _keys(keyrig, ball)
+    pins = ((1.0, 1.0), (8.0, 12.0), (20.0, 22.0))
+    result, message = run("retime_pins", pins=_pins(*pins), scope="OBJECTS", subframes=subframes)
+    assert result == {"FINISHED"}
+    time_map = keyrig.core.timing.PinMap(pins)
+    after = _keys(keyrig, ball)
+    deviations = {path: keyrig.core.timing.max_deviation(before[path], after[path], time_map) for path in before}
+    reported = float(message.split("max deviation ")[1].split(";")[0].split(" ")[0])
+    assert reported == pytest.approx(max(deviations.values()), rel=1e-2)
+    assert min(deviations.values()) > 0 and len(before) >= 2
+
+
 def test_pins_that_do_not_increase_are_refused_and_nothing_changes(keyrig, scene, run) -> None:
     ball = _spline_ball(keyrig)
     before = snapshot(keyrig, ball)
