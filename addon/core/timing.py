@@ -405,6 +405,7 @@ class PinMap(TimeMap):
         self._olds, self._news = array[:, 0].copy(), array[:, 1].copy()
         if len(array) == 1:
             self._slopes = np.ones(1)
+            self._pieces = self._pieces_with_ends()
             return
         durations = np.diff(self._olds)
         chords = np.diff(self._news) / durations
@@ -424,6 +425,17 @@ class PinMap(TimeMap):
         )
         # Power coefficients per span, highest first: A = M_H·G, i.e. f = ((a·u + b)·u + c)·u + d.
         self._coefficients = geometry @ _M_HERMITE.T
+        self._pieces = self._pieces_with_ends()
+
+    def _pieces_with_ends(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every piece of f as (origin, duration, power coefficients), the lines before the first
+        pin and after the last included: piece p holds the frames searchsorted(olds, t, "right")
+        gives p for, at u = (t − origin_p)/duration_p."""
+        lines = [[0.0, 0.0, self._slopes[end], self._news[end]] for end in (0, -1)]
+        spans = self._coefficients if len(self._olds) > 1 else np.zeros((0, 4))
+        return (np.concatenate([self._olds[:1], self._olds]),
+                np.concatenate([[1.0], getattr(self, "_durations", np.zeros(0)), [1.0]]),
+                np.concatenate([lines[:1], spans, lines[1:]]))
 
     def __repr__(self) -> str:
         return f"PinMap({list(self.pins)!r}, ease={self.ease!r})"
@@ -431,31 +443,20 @@ class PinMap(TimeMap):
     def _spans(self, frames: np.ndarray, knots: np.ndarray) -> np.ndarray:
         return np.clip(np.searchsorted(knots, frames, side="right") - 1, 0, len(knots) - 2)
 
+    def _piece_of(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each frame's piece (see _pieces_with_ends): its duration, coefficients and u."""
+        origins, durations, coefficients = self._pieces
+        piece = np.searchsorted(self._olds, frames, side="right")
+        duration = durations[piece]
+        return duration, np.moveaxis(coefficients[piece], -1, 0), (frames - origins[piece]) / duration
+
     def _map(self, frames: np.ndarray) -> np.ndarray:
-        olds, news, slopes = self._olds, self._news, self._slopes
-        result = np.where(
-            frames < olds[0],
-            news[0] + slopes[0] * (frames - olds[0]),
-            news[-1] + slopes[-1] * (frames - olds[-1]),
-        )
-        inside = (frames >= olds[0]) & (frames < olds[-1])
-        if inside.any():
-            span = self._spans(frames[inside], olds)
-            u = (frames[inside] - olds[span]) / self._durations[span]
-            a, b, c, d = self._coefficients[span].T
-            result[inside] = ((a * u + b) * u + c) * u + d
-        return result
+        _, (a, b, c, d), u = self._piece_of(frames)
+        return ((a * u + b) * u + c) * u + d
 
     def _derivative(self, frames: np.ndarray, left: bool) -> np.ndarray:
-        olds, slopes = self._olds, self._slopes
-        result = np.where(frames < olds[0], slopes[0], slopes[-1])
-        inside = (frames >= olds[0]) & (frames < olds[-1])
-        if inside.any():
-            span = self._spans(frames[inside], olds)
-            u = (frames[inside] - olds[span]) / self._durations[span]
-            a, b, c, _ = self._coefficients[span].T
-            result[inside] = ((3.0 * a * u + 2.0 * b) * u + c) / self._durations[span]
-        return result
+        duration, (a, b, c, _), u = self._piece_of(frames)
+        return ((3.0 * a * u + 2.0 * b) * u + c) / duration
 
     def _sides(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         slopes = self._derivative(frames, False)
@@ -983,14 +984,24 @@ def max_deviations(
     old_values = before.co[key_rows, 1].copy()
     elsewhere = np.flatnonzero(~from_key)
     if len(elsewhere):
-        rows, curve = key_rows[elsewhere], curve_of_key[key_rows[elsewhere]]
-        old = np.empty(len(rows))
-        for time_map, members in groups.values():
-            of_map = members[curve]
-            old[of_map] = time_map.inverse(frames[elsewhere][of_map])
+        curve = curve_of_key[key_rows[elsewhere]]
+        old = _by_curve(groups, frames[elsewhere], curve, inverse=True)
         old_values[elsewhere] = interpolation.evaluate_many(sides[0], offsets, old, curve)
     np.maximum.at(deviation, curve_of_key[key_rows], np.abs(after.co[key_rows, 1] - old_values))
     return deviation, unmeasured
+
+
+def _by_curve(groups: dict, frames: np.ndarray, curve: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """``frames`` (rows of any length, one a curve) through their curve's map (its inverse if
+    ``inverse``): ``groups`` holds each map with the curves it maps, ``curve`` each row's curve."""
+    if len(groups) == 1:
+        (time_map, _), = groups.values()
+        return time_map.inverse(frames) if inverse else time_map(frames)
+    out = np.empty(frames.shape)
+    for time_map, members in groups.values():
+        of_map = members[curve]
+        out[of_map] = time_map.inverse(frames[of_map]) if inverse else time_map(frames[of_map])
+    return out
 
 
 def _measure_segments(
@@ -1046,10 +1057,7 @@ def _measure_grid(
     old_frames = interpolation.evaluation.horner(old_x, parameter)
     old_values = interpolation.evaluation.horner(old_y, parameter)
     curve = curve_of_segment[segment]
-    frames = np.empty(old_frames.shape)
-    for time_map, members in groups.values():
-        of_map = members[curve]
-        frames[of_map] = time_map(old_frames[of_map].ravel()).reshape(-1, count)
+    frames = _by_curve(groups, old_frames, curve)
     snap = interpolation.KEY_SNAP
     start, stop = after.co[segment, 0][:, None], after.co[segment + 1, 0][:, None]
     keep = np.minimum(np.abs(frames - mapped[segment][:, None]), np.abs(mapped[segment + 1][:, None] - frames)) >= snap
@@ -1088,10 +1096,7 @@ def _measure_samples(
     before, after = sides
     curve = curve_of_segment[segment]
     old_frames, old_values = interpolation.evaluation.segment_points(before, segment, parameter)
-    frames = np.empty(len(old_frames))
-    for time_map, members in groups.values():
-        of_map = members[curve]
-        frames[of_map] = time_map(old_frames[of_map])
+    frames = _by_curve(groups, old_frames, curve)
     new_keys = after.co[:, 0]
     start, stop = new_keys[segment], new_keys[segment + 1]
     snap = interpolation.KEY_SNAP
