@@ -968,12 +968,12 @@ def max_deviations(
     # largest are sampled again, finely (a pin inside a segment puts a kink in its deviation,
     # which the coarse points may straddle).
     segment_max = np.zeros(len(segment))
-    _measure_segments(sides, offsets, mapped, groups, inside, curve_of_segment, segment_max)
+    measuring = _Measuring(*sides, offsets, mapped, groups, curve_of_segment, segment_max)
+    _measure_segments(measuring, inside)
     np.maximum.at(deviation, curve_of_segment, segment_max)
     close = (inside > 0) & (inside < _REFINED_SAMPLES) \
         & (segment_max >= _REFINE_WITHIN * deviation[curve_of_segment]) & (segment_max > 0)
-    _measure_segments(sides, offsets, mapped, groups, np.where(close, _REFINED_SAMPLES, 0),
-                      curve_of_segment, segment_max)
+    _measure_segments(measuring, np.where(close, _REFINED_SAMPLES, 0))
     np.maximum.at(deviation, curve_of_segment, segment_max)
     # The keys: after's own values there, beside before's at the old frames they come from.
     key_rows = np.flatnonzero((lengths >= 2)[curve_of_key])
@@ -1004,27 +1004,33 @@ def _by_curve(groups: dict, frames: np.ndarray, curve: np.ndarray, inverse: bool
     return out
 
 
-def _measure_segments(
-    sides: Sequence[interpolation.Keys],
-    offsets: np.ndarray,
-    mapped: np.ndarray,
-    groups: dict,
-    inside: np.ndarray,
-    curve_of_segment: np.ndarray,
-    segment_max: np.ndarray,
-) -> None:
-    """Raise ``segment_max`` to the deviation at ``inside[k]`` evenly spaced points inside each
-    segment k (none where 0): Bézier segments (on both sides) as grids of segments by points, in
-    chunks of about _EVALUATION_CHUNK points; any other segment point by point."""
-    before, after = sides
-    bezier = (before.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER) \
-        & (after.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER)
+@dataclasses.dataclass(frozen=True)
+class _Measuring:
+    """One max_deviations call's curves, as its samples need them: `before` and `after` (easings
+    evaluate() cannot compute made LINEAR), their ``offsets``, each key's old frame through its
+    map (``mapped``), the maps with their curves (``groups``), each segment's curve, and each
+    segment's largest deviation so far (``segment_max``, raised in place)."""
+
+    before: interpolation.Keys
+    after: interpolation.Keys
+    offsets: np.ndarray
+    mapped: np.ndarray
+    groups: dict
+    curve_of_segment: np.ndarray
+    segment_max: np.ndarray
+
+
+def _measure_segments(measuring: _Measuring, inside: np.ndarray) -> None:
+    """Raise measuring.segment_max to the deviation at ``inside[k]`` evenly spaced points inside
+    each segment k (none where 0): Bézier segments (on both sides) as grids of segments by points,
+    in chunks of about _EVALUATION_CHUNK points; any other segment point by point."""
+    bezier = (measuring.before.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER) \
+        & (measuring.after.interpolation[:-1] == interpolation.INTERPOLATION_BEZIER)
     for count in np.unique(inside[bezier & (inside > 0)]).tolist():
         chosen = np.flatnonzero(bezier & (inside == count))
         rows = max(1, _EVALUATION_CHUNK // count)
         for first in range(0, len(chosen), rows):
-            _measure_grid(sides, offsets, mapped, groups, chosen[first:first + rows], curve_of_segment, count,
-                          segment_max)
+            _measure_grid(measuring, chosen[first:first + rows], count)
     chosen = np.flatnonzero(~bezier & (inside > 0))
     counts = inside[chosen]
     sample_segment = np.repeat(chosen, counts)
@@ -1032,87 +1038,66 @@ def _measure_segments(
     parameter = (np.arange(len(sample_segment)) - np.repeat(first_sample, counts) + 1.0) / np.repeat(counts + 1.0, counts)
     for start in range(0, len(sample_segment), _EVALUATION_CHUNK):
         chunk = slice(start, start + _EVALUATION_CHUNK)
-        _measure_samples(sides, offsets, mapped, groups, sample_segment[chunk], curve_of_segment,
-                         parameter[chunk], segment_max)
+        _measure_samples(measuring, sample_segment[chunk], parameter[chunk])
 
 
-def _measure_grid(
-    sides: Sequence[interpolation.Keys],
-    offsets: np.ndarray,
-    mapped: np.ndarray,
-    groups: dict,
-    segment: np.ndarray,
-    curve_of_segment: np.ndarray,
-    count: int,
-    segment_max: np.ndarray,
-) -> None:
+def _kept(measuring: _Measuring, frames: np.ndarray, segment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Of points at new ``frames`` taken from `before`'s ``segment`` (arrays of one shape, or
+    segment one a row): those to measure, away from where the map takes the segment's keys, and
+    of those, those inside the segment of `after` with the same keys."""
+    mapped, keys, snap = measuring.mapped, measuring.after.co[:, 0], interpolation.KEY_SNAP
+    if frames.ndim == 2:
+        segment = segment[:, None]
+    keep = np.minimum(np.abs(frames - mapped[segment]), np.abs(mapped[segment + 1] - frames)) >= snap
+    return keep, keep & (frames - keys[segment] >= snap) & (keys[segment + 1] - frames >= snap)
+
+
+def _measure_elsewhere(measuring: _Measuring, frames: np.ndarray, old_values: np.ndarray,
+                       segment: np.ndarray) -> None:
+    """The points whose new ``frames`` lie outside the segment of `after` with the same keys (a
+    snapped key, another curve), found among all of their curve's keys; those within
+    interpolation.KEY_SNAP of one are skipped."""
+    curve = measuring.curve_of_segment[segment]
+    far = _nearest_key_distance(measuring.after, measuring.offsets, frames, curve) >= interpolation.KEY_SNAP
+    values = interpolation.evaluate_many(measuring.after, measuring.offsets, frames[far], curve[far])
+    np.maximum.at(measuring.segment_max, segment[far], np.abs(values - old_values[far]))
+
+
+def _measure_grid(measuring: _Measuring, segment: np.ndarray, count: int) -> None:
     """_measure_samples on Bézier segments ``segment`` (Bézier on both sides), ``count`` points
     each, at the parameters j/(count + 1), as a grid (segments × points): each segment's
     polynomials are worked out once, not once a point."""
-    before, after = sides
     parameter = np.arange(1.0, count + 1.0) / (count + 1.0)
     old_x, old_y, new_x, new_y = (tuple(column[:, None] for column in polynomial)
-                                  for side in sides
+                                  for side in (measuring.before, measuring.after)
                                   for polynomial in interpolation.evaluation.bezier_polynomials(side, segment))
     old_frames = interpolation.evaluation.horner(old_x, parameter)
     old_values = interpolation.evaluation.horner(old_y, parameter)
-    curve = curve_of_segment[segment]
-    frames = _by_curve(groups, old_frames, curve)
-    snap = interpolation.KEY_SNAP
-    start, stop = after.co[segment, 0][:, None], after.co[segment + 1, 0][:, None]
-    keep = np.minimum(np.abs(frames - mapped[segment][:, None]), np.abs(mapped[segment + 1][:, None] - frames)) >= snap
-    same = keep & (frames - start >= snap) & (stop - frames >= snap)
+    frames = _by_curve(measuring.groups, old_frames, measuring.curve_of_segment[segment])
+    keep, same = _kept(measuring, frames, segment)
     solved = interpolation.evaluation.solve_near(*new_x, frames, parameter)
     difference = np.where(same, np.abs(interpolation.evaluation.horner(new_y, solved) - old_values), 0.0)
-    np.maximum.at(segment_max, segment, difference.max(axis=1))
-    # A point whose new frame lies outside the segment of after with the same keys (a snapped key,
-    # another curve): found among all of its curve's keys.
-    other = keep & ~same
-    if other.any():
-        rows, columns = np.nonzero(other)
-        points = frames[rows, columns]
-        nearest = _nearest_key_distance(after, offsets, points, curve[rows])
-        far = nearest >= snap
-        values = interpolation.evaluate_many(after, offsets, points[far], curve[rows][far])
-        np.maximum.at(segment_max, segment[rows][far], np.abs(values - old_values[rows, columns][far]))
+    np.maximum.at(measuring.segment_max, segment, difference.max(axis=1))
+    rows, columns = np.nonzero(keep & ~same)
+    if len(rows):
+        _measure_elsewhere(measuring, frames[rows, columns], old_values[rows, columns], segment[rows])
 
 
-def _measure_samples(
-    sides: Sequence[interpolation.Keys],
-    offsets: np.ndarray,
-    mapped: np.ndarray,
-    groups: dict,
-    segment: np.ndarray,
-    curve_of_segment: np.ndarray,
-    parameter: np.ndarray,
-    segment_max: np.ndarray,
-) -> None:
-    """Raise ``segment_max`` (per segment) to |after(f(t)) − before(t)| at the points of `before`'s
+def _measure_samples(measuring: _Measuring, segment: np.ndarray, parameter: np.ndarray) -> None:
+    """Raise measuring.segment_max to |after(f(t)) − before(t)| at the points of `before`'s
     segments ``segment`` at ``parameter``: t and before(t) follow from the parameter with no
     solve, f(t) by the curve's map, and after is solved there from the same parameter, on the
     segment with the same keys, where f(t) lies. A point within interpolation.KEY_SNAP of a key of
     either curve (in new frames) is skipped: there Blender shows the key's own value, an artifact
     of its evaluator rather than of the retime."""
-    before, after = sides
-    curve = curve_of_segment[segment]
-    old_frames, old_values = interpolation.evaluation.segment_points(before, segment, parameter)
-    frames = _by_curve(groups, old_frames, curve)
-    new_keys = after.co[:, 0]
-    start, stop = new_keys[segment], new_keys[segment + 1]
-    snap = interpolation.KEY_SNAP
-    keep = np.minimum(np.abs(frames - mapped[segment]), np.abs(mapped[segment + 1] - frames)) >= snap
-    # Most points lie inside the segment of after with the same keys; the others (a snapped key,
-    # another curve) are found among all of their curve's keys.
-    same = keep & (frames - start >= snap) & (stop - frames >= snap)
-    new_values = np.empty(len(frames))
-    new_values[same] = interpolation.evaluation.segment_values(after, frames[same], segment[same], parameter[same])
-    other = np.flatnonzero(keep & ~same)
-    if len(other):
-        nearest = _nearest_key_distance(after, offsets, frames[other], curve[other])
-        keep[other] = nearest >= snap
-        other = other[nearest >= snap]
-        new_values[other] = interpolation.evaluate_many(after, offsets, frames[other], curve[other])
-    np.maximum.at(segment_max, segment[keep], np.abs(new_values[keep] - old_values[keep]))
+    old_frames, old_values = interpolation.evaluation.segment_points(measuring.before, segment, parameter)
+    frames = _by_curve(measuring.groups, old_frames, measuring.curve_of_segment[segment])
+    keep, same = _kept(measuring, frames, segment)
+    new_values = interpolation.evaluation.segment_values(measuring.after, frames[same], segment[same], parameter[same])
+    np.maximum.at(measuring.segment_max, segment[same], np.abs(new_values - old_values[same]))
+    other = keep & ~same
+    if other.any():
+        _measure_elsewhere(measuring, frames[other], old_values[other], segment[other])
 
 
 def _nearest_key_distance(keys: interpolation.Keys, offsets: np.ndarray, frames: np.ndarray,
