@@ -308,11 +308,26 @@ def _inside(positions: np.ndarray, region_3d) -> np.ndarray | None:
     return np.all(np.nan_to_num(positions) @ planes[:, :3].T + planes[:, 3] >= 0.0, axis=1)
 
 
+#: Blender's shaders for the trail's points, the first it has: POINT_UNIFORM_COLOR draws round
+#: points at any point size on every GPU backend (Blender 4.5 and later); before it,
+#: UNIFORM_COLOR draws them square.
+POINT_SHADERS = ("POINT_UNIFORM_COLOR", "UNIFORM_COLOR")
+
+
 def _shaders() -> dict:
     import gpu
 
+    if "point shader" not in _state:
+        # Feature detection: from_builtin names the shaders it has when asked for another.
+        for name in POINT_SHADERS:
+            try:
+                gpu.shader.from_builtin(name)
+            except ValueError:
+                continue
+            _state["point shader"] = name
+            break
     return {"line": gpu.shader.from_builtin("POLYLINE_SMOOTH_COLOR"),
-            "point": gpu.shader.from_builtin("POINT_UNIFORM_COLOR")}
+            "point": gpu.shader.from_builtin(_state["point shader"])}
 
 
 def _batch(shader, kind: str, coords: np.ndarray, colours: np.ndarray | None = None):
