@@ -9,22 +9,21 @@ everything a user waits for: gathering the curves, bulk reads, the maths, bulk w
 
 Each cubic mode is timed twice per sample: its first application, right after the native operator
 made every handle AUTO_CLAMPED (so the handle types change), and a re-application (nothing but the
-handles changes).  The per-key Python loop (the way many add-ons write handles) is timed on a tenth
+handles changes).  The native operator, the floor and every mode are taken in turn, round after
+round, so that the machine's drift over the run falls on all of them alike.  The per-key Python loop (the way many add-ons write handles) is timed on a tenth
 of the big block's curves and scaled.  Last, one redraw of the Graph Editor's Continuity panel on a
 10,000-key F-curve.
 """
 
 from __future__ import annotations
 
-import statistics
-import time
 from types import SimpleNamespace
 
 import bpy
 import numpy as np
 
 from installed import keyrig as installed_keyrig
-from timing import median_seconds, print_ratio
+from timing import median_seconds, medians_in_turn, print_ratio
 
 #: (F-curves, keys per curve): one big block, and a rig's many short curves.
 SHAPES = ((1000, 1000), (10000, 100))
@@ -90,17 +89,15 @@ def _python_loop(fcurves) -> None:
         fcurve.update()
 
 
-def _applications(mode: str) -> tuple[float, float]:
-    """Median seconds of the first application (after the native operator reset every handle to
-    AUTO_CLAMPED, untimed) and of the re-application straight after it."""
-    first, again = [], []
-    for _ in range(REPEAT):
-        bpy.ops.graph.handle_type(type="AUTO_CLAMPED")
-        for samples in (first, again):
-            start = time.perf_counter()
-            assert bpy.ops.keyrig.interpolate(mode=mode) == {"FINISHED"}
-            samples.append(time.perf_counter() - start)
-    return statistics.median(first), statistics.median(again)
+def _reset() -> None:
+    """Every handle back to AUTO_CLAMPED, as the native operator leaves them."""
+    bpy.ops.graph.handle_type(type="AUTO_CLAMPED")
+
+
+def _interpolate(mode: str):
+    def interpolate() -> None:
+        assert bpy.ops.keyrig.interpolate(mode=mode) == {"FINISHED"}
+    return interpolate
 
 
 class _Layout:
@@ -136,14 +133,21 @@ def run() -> None:
               f"median of {REPEAT}")
         with bpy.context.temp_override(**graph_editor_override()):
             bpy.ops.graph.select_all(action="SELECT")
-            native = median_seconds(lambda: bpy.ops.graph.handle_type(type="AUTO_CLAMPED"), repeat=REPEAT)
-            print_ratio("Blender graph.handle_type(AUTO_CLAMPED)", native, "native", native)
-            floor = median_seconds(lambda: _io_floor(fcurves), repeat=REPEAT)
-            print_ratio("I/O floor: read co, write handles, update()", floor, "native", native)
+            # Taken in turn, so that the machine's drift falls on all alike: the native operator,
+            # the floor, then each mode's first application (right after the native operator
+            # reset every handle to AUTO_CLAMPED, untimed) and its re-application straight after.
+            cases = {"native": (lambda: None, _reset), "floor": (lambda: None, lambda: _io_floor(fcurves))}
             for mode in CUBIC_MODES:
-                first, again = _applications(mode)
-                print_ratio(f"keyrig.interpolate({mode}), first", first, "native", native, TARGET)
-                print_ratio(f"keyrig.interpolate({mode}), again", again, "native", native, TARGET)
+                cases[f"{mode}, first"] = (_reset, _interpolate(mode))
+                cases[f"{mode}, again"] = (lambda: None, _interpolate(mode))
+            seconds = medians_in_turn(cases, rounds=REPEAT)
+            native = seconds["native"]
+            print_ratio("Blender graph.handle_type(AUTO_CLAMPED)", native, "native", native)
+            print_ratio("I/O floor: read co, write handles, update()", seconds["floor"], "native", native)
+            for mode in CUBIC_MODES:
+                for application in ("first", "again"):
+                    print_ratio(f"keyrig.interpolate({mode}), {application}", seconds[f"{mode}, {application}"],
+                                "native", native, TARGET)
         if len(fcurves) == SHAPES[0][0]:
             sample = fcurves[: len(fcurves) // 10]
             loop = median_seconds(lambda: _python_loop(sample), repeat=3) * 10
