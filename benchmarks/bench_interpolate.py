@@ -10,9 +10,9 @@ everything a user waits for: gathering the curves, bulk reads, the maths, bulk w
 Each cubic mode is timed twice per sample: its first application, right after the native operator
 made every handle AUTO_CLAMPED (so the handle types change), and a re-application (nothing but the
 handles changes).  The native operator, the floor and every mode are taken in turn, round after
-round, so that the machine's drift over the run falls on all of them alike.  The per-key Python loop (the way many add-ons write handles) is timed on a tenth
-of the big block's curves and scaled.  Last, one redraw of the Graph Editor's Continuity panel on a
-10,000-key F-curve.
+round, so that the machine's drift over the run falls on all of them alike.  The per-key Python
+loop (the way many add-ons write handles) is timed on a tenth of the big block's curves and
+scaled.  Last, one redraw of the Graph Editor's Continuity panel on a 10,000-key F-curve.
 """
 
 from __future__ import annotations

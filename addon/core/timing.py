@@ -405,7 +405,7 @@ class PinMap(TimeMap):
         self._olds, self._news = array[:, 0].copy(), array[:, 1].copy()
         if len(array) == 1:
             self._slopes = np.ones(1)
-            self._pieces = self._pieces_with_ends()
+            self._pieces = self._pieces_with_ends(np.zeros(0), np.zeros((0, 4)))
             return
         durations = np.diff(self._olds)
         chords = np.diff(self._news) / durations
@@ -425,16 +425,15 @@ class PinMap(TimeMap):
         )
         # Power coefficients per span, highest first: A = M_H·G, i.e. f = ((a·u + b)·u + c)·u + d.
         self._coefficients = geometry @ _M_HERMITE.T
-        self._pieces = self._pieces_with_ends()
+        self._pieces = self._pieces_with_ends(durations, self._coefficients)
 
-    def _pieces_with_ends(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every piece of f as (origin, duration, power coefficients), the lines before the first
-        pin and after the last included: piece p holds the frames searchsorted(olds, t, "right")
-        gives p for, at u = (t − origin_p)/duration_p."""
+    def _pieces_with_ends(self, durations: np.ndarray, spans: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every piece of f as (origin, duration, power coefficients): the spans between pins
+        (``durations``, ``spans``' coefficients), and the lines before the first pin and after the
+        last. Piece p holds the frames searchsorted(olds, t, "right") gives p for, at
+        u = (t − origin_p)/duration_p."""
         lines = [[0.0, 0.0, self._slopes[end], self._news[end]] for end in (0, -1)]
-        spans = self._coefficients if len(self._olds) > 1 else np.zeros((0, 4))
-        return (np.concatenate([self._olds[:1], self._olds]),
-                np.concatenate([[1.0], getattr(self, "_durations", np.zeros(0)), [1.0]]),
+        return (np.concatenate([self._olds[:1], self._olds]), np.concatenate([[1.0], durations, [1.0]]),
                 np.concatenate([lines[:1], spans, lines[1:]]))
 
     def __repr__(self) -> str:
@@ -1058,7 +1057,8 @@ def _measure_elsewhere(measuring: _Measuring, frames: np.ndarray, old_values: np
     snapped key, another curve), found among all of their curve's keys; those within
     interpolation.KEY_SNAP of one are skipped."""
     curve = measuring.curve_of_segment[segment]
-    far = _nearest_key_distance(measuring.after, measuring.offsets, frames, curve) >= interpolation.KEY_SNAP
+    far = interpolation.evaluation.key_distance_many(measuring.after, measuring.offsets, frames, curve) \
+        >= interpolation.KEY_SNAP
     values = interpolation.evaluate_many(measuring.after, measuring.offsets, frames[far], curve[far])
     np.maximum.at(measuring.segment_max, segment[far], np.abs(values - old_values[far]))
 
@@ -1098,20 +1098,6 @@ def _measure_samples(measuring: _Measuring, segment: np.ndarray, parameter: np.n
     other = keep & ~same
     if other.any():
         _measure_elsewhere(measuring, frames[other], old_values[other], segment[other])
-
-
-def _nearest_key_distance(keys: interpolation.Keys, offsets: np.ndarray, frames: np.ndarray,
-                          curve: np.ndarray) -> np.ndarray:
-    """How far each of ``frames`` lies from the nearest key of its ``curve`` (keys laid end to end,
-    curve c at rows offsets[c]:offsets[c + 1], each with a key or more)."""
-    key_frames = keys.co[:, 0]
-    first, last = offsets[:-1], offsets[1:] - 1
-    curve_of_key = np.repeat(np.arange(len(first)), np.diff(offsets))
-    low, high = (key_frames[np.clip(ends, 0, max(len(key_frames) - 1, 0))] for ends in (first, last))
-    scale = interpolation.evaluation.curve_ranks(key_frames, curve_of_key, low[curve_of_key], high[curve_of_key])
-    ranked = interpolation.evaluation.curve_ranks(frames, curve, low[curve], high[curve])
-    index = np.clip(np.searchsorted(scale, ranked), first[curve] + 1, last[curve])
-    return np.minimum(np.abs(frames - key_frames[index - 1]), np.abs(key_frames[np.maximum(index, first[curve])] - frames))
 
 
 def _unevaluated(keys: interpolation.Keys) -> np.ndarray:

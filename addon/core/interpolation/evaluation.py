@@ -390,13 +390,10 @@ def curve_ranks(frames: np.ndarray, curve: np.ndarray, low: np.ndarray, high: np
     return curve + np.clip(0.25 + 0.5 * (frames - low) / span, 0.0, 0.999)
 
 
-def evaluate_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray) -> np.ndarray:
-    """evaluate() of many curves at once: ``keys`` are the curves laid end to end (curve c at rows
-    ``offsets[c]:offsets[c + 1]``; each one sampled has 2 or more valid keys), ``frames`` (m,) the
-    frames to evaluate and ``curve`` (m,) which curve each belongs to; in one pass over all
-    segments."""
-    frames = np.asarray(frames, dtype=float)
-    curve = np.asarray(curve)
+def _ranked_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray):
+    """For frames of many curves laid end to end (see evaluate_many): every key's and every
+    frame's curve_ranks, whose searchsorted finds a frame among its own curve's keys, and each
+    frame's curve's first and last key rows."""
     key_frames = keys.co[:, 0]
     first, last = offsets[:-1], offsets[1:] - 1
     curve_of_key = np.repeat(np.arange(len(first)), np.diff(offsets))
@@ -404,6 +401,26 @@ def evaluate_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np
     low, high = (key_frames[np.clip(ends, 0, max(len(key_frames) - 1, 0))] for ends in (first, last))
     scale = curve_ranks(key_frames, curve_of_key, low[curve_of_key], high[curve_of_key])
     ranked = curve_ranks(frames, curve, low[curve], high[curve])
+    return scale, ranked, first[curve], last[curve]
+
+
+def evaluate_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """evaluate() of many curves at once: ``keys`` are the curves laid end to end (curve c at rows
+    ``offsets[c]:offsets[c + 1]``; each one sampled has 2 or more valid keys), ``frames`` (m,) the
+    frames to evaluate and ``curve`` (m,) which curve each belongs to; in one pass over all
+    segments."""
+    frames = np.asarray(frames, dtype=float)
+    scale, ranked, first, last = _ranked_many(keys, offsets, frames, np.asarray(curve))
     position = np.searchsorted(scale, ranked)
-    segment = np.clip(np.searchsorted(scale, ranked, side="right") - 1, first[curve], last[curve] - 1)
-    return _evaluate_at(keys, frames, segment, position, first[curve], last[curve])
+    segment = np.clip(np.searchsorted(scale, ranked, side="right") - 1, first, last - 1)
+    return _evaluate_at(keys, frames, segment, position, first, last)
+
+
+def key_distance_many(keys: Keys, offsets: np.ndarray, frames: np.ndarray, curve: np.ndarray) -> np.ndarray:
+    """How far each of ``frames`` (m,) lies from the nearest key of its ``curve`` (m,), the curves
+    laid end to end as evaluate_many takes them (each one asked about has 2 or more keys)."""
+    frames = np.asarray(frames, dtype=float)
+    scale, ranked, first, last = _ranked_many(keys, offsets, frames, np.asarray(curve))
+    after = np.clip(np.searchsorted(scale, ranked), first + 1, last)
+    key_frames = keys.co[:, 0]
+    return np.minimum(np.abs(frames - key_frames[after - 1]), np.abs(key_frames[after] - frames))
